@@ -1,0 +1,166 @@
+#pragma once
+// Userspace CAN bus for kernels without CAN support, with vcan's semantics.
+//
+// One SimBusServer per named bus listens on the abstract AF_UNIX SOCK_SEQPACKET address
+// "\0hil-can/<NAME>" (see sim_bus_address()); each SimChannel is one connection to it. Every
+// frame a client sends is stamped by the server (CLOCK_REALTIME, at receipt) and forwarded to
+// every OTHER connected client in the order the server received them; it is never echoed to its
+// sender. Forwarding never blocks: when a client's socket buffer is full the frame is dropped
+// for that client and counted (like a kernel rx-queue overflow), the rest of the bus goes on.
+// Filters are applied client side (filter_match()). The sim bus produces no error frames.
+//
+// Wire message (both directions, one SEQPACKET message each, little-endian, wire::kMessageSize):
+//   offset  0  int64   t_ns        [ns] CLOCK_REALTIME server stamp (ignored from clients)
+//   offset  8  uint32  can_id      identifier and CAN_EFF_FLAG / CAN_RTR_FLAG
+//   offset 12  uint8   dlc         0..8
+//   offset 13  uint8[3] reserved   must be zero
+//   offset 16  uint8[8] data
+//   offset 24  uint32  rx_dropped  frames the server dropped for the receiving client so far
+//                                  (cumulative, like SO_RXQ_OVFL; ignored from clients)
+// The server rejects (counts, logs throttled, discards) any message of the wrong size, with
+// non-zero reserved bytes, or whose frame is not frame_valid() (dlc > 8, an 11-bit identifier
+// overflow without CAN_EFF_FLAG, CAN_ERR_FLAG); the sending client stays connected.
+
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bus/can/channel.hpp"
+#include "bus/can/unique_fd.hpp"
+
+namespace hil::can {
+
+namespace wire {
+
+inline constexpr std::size_t kMessageSize = 28;
+
+/// One wire message, decoded. Pure data.
+struct Message {
+  std::int64_t t_ns = 0;  ///< [ns] CLOCK_REALTIME
+  std::uint32_t can_id = 0;
+  std::uint8_t dlc = 0;
+  std::array<std::uint8_t, 8> data{};
+  std::uint32_t rx_dropped = 0;
+};
+
+/// Writes `m` into `out` (reserved bytes zero). Pure.
+void encode(const Message& m, std::span<std::uint8_t, kMessageSize> out) noexcept;
+
+/// Decodes `in`; std::nullopt if in.size() != kMessageSize or a reserved byte is not zero.
+/// Does not check the frame itself (see frame_valid()). Pure.
+[[nodiscard]] std::optional<Message> decode(std::span<const std::uint8_t> in) noexcept;
+
+[[nodiscard]] Message from_frame(const can_frame& f, std::int64_t t_ns,
+                                 std::uint32_t rx_dropped) noexcept;
+[[nodiscard]] can_frame to_frame(const Message& m) noexcept;
+
+}  // namespace wire
+
+/// Bus names: 1..64 characters of [A-Za-z0-9._-].
+[[nodiscard]] bool sim_bus_name_valid(std::string_view name) noexcept;
+
+/// The abstract socket name of bus `name`: a leading '\0' followed by "hil-can/<name>".
+[[nodiscard]] std::string sim_bus_address(std::string_view name);
+
+/// True when a server for bus `name` is listening. Does not connect (reads /proc/net/unix when
+/// available), so it does not show up in the server's client counts.
+[[nodiscard]] bool sim_bus_running(std::string_view name) noexcept;
+
+/// The server of one named bus. Single-threaded: run_once()/run() on one thread; stats() and
+/// name() from any thread. Non-copyable, non-movable.
+class SimBusServer {
+ public:
+  /// Binds and listens. Throws std::invalid_argument for an invalid name, std::runtime_error
+  /// ("userspace CAN bus 'NAME' is already running") if the address is taken, std::system_error
+  /// for other OS failures.
+  explicit SimBusServer(std::string name);
+  ~SimBusServer();
+  SimBusServer(const SimBusServer&) = delete;
+  SimBusServer& operator=(const SimBusServer&) = delete;
+  SimBusServer(SimBusServer&&) = delete;
+  SimBusServer& operator=(SimBusServer&&) = delete;
+
+  /// Waits up to `timeout_ms` [ms] (-1 forever) for activity, then accepts new clients, reads
+  /// their messages and forwards them. Returns early when interrupted by a signal. Never throws;
+  /// faults are counted and logged (throttled). Allocates only when a client connects.
+  void run_once(int timeout_ms) noexcept;
+
+  /// Calls run_once() with a short timeout until `stop` is true.
+  void run(const std::atomic<bool>& stop) noexcept;
+
+  struct Stats {
+    std::uint64_t frames;             ///< valid frames received and forwarded
+    std::uint64_t rejected;           ///< malformed messages discarded
+    std::uint64_t dropped;            ///< per-client deliveries lost to full socket buffers
+    std::uint64_t clients_connected;  ///< connections accepted since start
+    std::uint64_t clients_now;        ///< connections currently open
+  };
+  [[nodiscard]] Stats stats() const noexcept;
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
+
+ private:
+  struct Client {
+    UniqueFd fd;
+    std::uint64_t number = 0;   // for log messages
+    std::uint32_t dropped = 0;  // cumulative, sent along in wire::Message::rx_dropped
+    bool dead = false;
+  };
+
+  void accept_clients() noexcept;
+  void service_client(std::size_t index, std::uint32_t events) noexcept;
+  void handle_message(std::size_t index, std::span<const std::uint8_t> bytes) noexcept;
+  void reject(std::size_t index, std::string_view why) noexcept;
+  void sweep_dead_clients() noexcept;
+
+  std::string name_;
+  UniqueFd listener_;
+  UniqueFd epoll_;
+  std::vector<Client> clients_;
+  std::uint64_t next_client_number_ = 1;
+  std::atomic<std::uint64_t> frames_{0};
+  std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> clients_connected_{0};
+  std::atomic<std::uint64_t> clients_now_{0};
+  std::int64_t reject_log_after_ns_ = 0;  // throttling of fault logs [ns, CLOCK_MONOTONIC]
+  std::int64_t drop_log_after_ns_ = 0;
+  std::uint64_t rejects_unlogged_ = 0;
+  std::uint64_t drops_unlogged_ = 0;
+};
+
+/// A client of a SimBusServer; see Channel for the contract. rx_dropped in stats() is the
+/// server's count of frames dropped for this client, as of the last frame received.
+class SimChannel final : public Channel {
+ public:
+  /// Connects to bus `bus`. Throws std::invalid_argument for an invalid name,
+  /// std::runtime_error if the bus is not running, std::system_error for other OS failures.
+  explicit SimChannel(std::string bus);
+
+  [[nodiscard]] Status send(const can_frame& f) noexcept override;
+  [[nodiscard]] Status receive(RxFrame& out, int timeout_ms) noexcept override;
+  void set_filters(std::span<const can_filter> filters) override;
+  void set_error_filter(can_err_mask_t mask) override;
+  [[nodiscard]] int fd() const noexcept override { return fd_.get(); }
+  [[nodiscard]] const std::string& name() const noexcept override { return name_; }
+  [[nodiscard]] ChannelStats stats() const noexcept override;
+
+ private:
+  std::string name_;
+  UniqueFd fd_;
+  std::vector<can_filter> filters_{can_filter{0, 0}};
+  can_err_mask_t err_mask_ = 0;
+  std::atomic<bool> closed_{false};
+  std::atomic<std::uint64_t> tx_frames_{0};
+  std::atomic<std::uint64_t> rx_frames_{0};
+  std::atomic<std::uint64_t> tx_errors_{0};
+  std::atomic<std::uint64_t> rx_errors_{0};
+  std::atomic<std::uint64_t> rx_dropped_{0};
+};
+
+}  // namespace hil::can

@@ -1,0 +1,341 @@
+#pragma once
+/// @file dds.hpp
+/// Thin C++ owners over Cyclone DDS's C API: participant, typed writer and reader, guard
+/// condition and waitset.
+///
+/// Ownership: every class here is move-only and owns one (or a few) Cyclone entities, deleting
+/// them on destruction (errors ignored). Deleting a participant deletes all of its children in
+/// Cyclone, so a Writer/Reader/WaitSet that outlives its Participant holds dead handles: its
+/// calls fail (counted, never crash) and its destructor is a no-op. Destroy them first anyway.
+///
+/// Errors: creation failures throw at set-up, never at run time:
+///  - std::system_error (category dds_category(), code = the Cyclone retcode) whose what() names
+///    what was being created, the retcode name and the dds_strretcode() text, e.g.
+///    "create writer on topic SimClock: DDS_RETCODE_BAD_PARAMETER (Bad Parameter)".
+/// Run-time operations (write, take, wait) are noexcept and report failures by return value and
+/// counters.
+///
+/// Typed endpoints: Writer<Msg> / Reader<Msg> exchange the domain types of bus/dds/messages.hpp.
+/// The wire types generated from idl/hil_msgs.idl are reached only through WireCodec<Msg>,
+/// which bus/dds/topics.cpp defines; include "bus/dds/topics.hpp" to use the endpoints.
+///
+/// Threads: this layer starts none; Cyclone runs its own (receive, delivery, lease, timed events).
+/// A Writer or Reader object is used by one thread at a time (its counters are plain integers);
+/// distinct objects may be used from distinct threads, Cyclone's C API is thread-safe.
+///
+/// Real-time note: Writer::write, Reader::take, Reader::read_latest, GuardCondition::trigger and
+/// WaitSet::wait neither throw nor allocate in this layer (the sample is converted on the
+/// stack). Cyclone itself manages serialised sample buffers internally; a reliable write may
+/// block for up to QosProfile::max_blocking when a keep-all reader's history is full.
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+namespace hil::dds {
+
+/// Error category of Cyclone retcodes (negative dds_return_t). message() gives the retcode's
+/// name and dds_strretcode() text, e.g. "DDS_RETCODE_BAD_PARAMETER (Bad Parameter)".
+const std::error_category& dds_category() noexcept;
+
+/// Name of a Cyclone retcode, e.g. "DDS_RETCODE_TIMEOUT"; "DDS_RETCODE_UNKNOWN" for others.
+const char* retcode_name(dds_return_t rc) noexcept;
+
+/// Throws std::system_error(rc, dds_category(), what) when rc < 0; returns rc otherwise.
+/// @param rc    a Cyclone return code or entity handle
+/// @param what  what was being done, e.g. "create writer on topic SimClock"
+dds_return_t check(dds_return_t rc, std::string_view what);
+
+/// Move-only owner of one Cyclone entity handle; dds_delete on destruction (errors ignored,
+/// e.g. when a parent already deleted it). A handle <= 0 means "none".
+class Entity {
+ public:
+  Entity() noexcept = default;
+  explicit Entity(dds_entity_t handle) noexcept : handle_(handle) {}
+  ~Entity() { reset(); }
+  Entity(Entity&& other) noexcept : handle_(other.release()) {}
+  Entity& operator=(Entity&& other) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+
+  dds_entity_t get() const noexcept { return handle_; }
+  explicit operator bool() const noexcept { return handle_ > 0; }
+  /// Deletes the owned entity (if any) and owns nothing.
+  void reset() noexcept;
+  /// Gives up ownership without deleting.
+  dds_entity_t release() noexcept;
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+/// Process-wide reference to an explicitly created Cyclone domain (see Participant). The last
+/// reference to a domain deletes it. Internal to Participant; move-only.
+class DomainRef {
+ public:
+  DomainRef() noexcept = default;
+  /// Creates the domain with `config` (XML) unless this process already holds it.
+  /// @throws std::system_error when Cyclone refuses the domain (bad id, bad configuration).
+  DomainRef(uint32_t domain_id, const char* config);
+  ~DomainRef();
+  DomainRef(DomainRef&& other) noexcept;
+  DomainRef& operator=(DomainRef&& other) noexcept;
+  DomainRef(const DomainRef&) = delete;
+  DomainRef& operator=(const DomainRef&) = delete;
+
+ private:
+  void release() noexcept;
+  uint32_t domain_id_ = 0;
+  bool held_ = false;
+};
+
+/// The loopback-only Cyclone configuration used when CYCLONEDDS_URI is unset or empty
+/// (same content as config/dds/loopback.xml): interface "lo", multicast for SPDP discovery only,
+/// no participant index. Nothing leaves the host.
+extern const char* const kLoopbackConfig;
+
+/// A domain participant.
+///
+/// If the environment variable CYCLONEDDS_URI is unset or empty, the domain is first created in
+/// this process with kLoopbackConfig (dds_create_domain; shared by all Participants on that
+/// domain in the process, deleted with the last of them). Otherwise Cyclone reads the
+/// configuration CYCLONEDDS_URI names.
+class Participant {
+ public:
+  /// @param domain_id DDS domain id (0..232 with Cyclone's default port mapping)
+  /// @throws std::system_error "create participant on domain <id> (loopback configuration): ..."
+  ///         when the domain cannot be created (e.g. 500: its ports are out of range), or
+  ///         "create participant on domain <id>: ..." (e.g. bad CYCLONEDDS_URI configuration).
+  explicit Participant(uint32_t domain_id);
+
+  dds_entity_t handle() const noexcept { return participant_.get(); }
+  uint32_t domain_id() const noexcept { return domain_id_; }
+
+ private:
+  uint32_t domain_id_;
+  DomainRef domain_;  // released after the participant is deleted (declaration order)
+  Entity participant_;
+};
+
+enum class Reliability { best_effort, reliable };
+enum class Durability { volatile_, transient_local };
+
+/// The QoS policies set explicitly on both writers and readers (Cyclone's defaults differ
+/// between them, e.g. reliability). Also set on both sides, fixed: liveliness automatic with
+/// infinite lease, shared ownership, destination order by reception timestamp, zero latency
+/// budget. Topic entities use Cyclone's default topic QoS.
+///
+/// Transient-local: the writer keeps `depth` samples per instance for reliable repair, but
+/// hands a late-joining reader only the newest `late_joiner_depth` of them (Cyclone takes that
+/// from the durability-service history, which is set from this field).
+struct QosProfile {
+  Reliability reliability = Reliability::reliable;
+  Durability durability = Durability::volatile_;
+  bool keep_all = false;  ///< history KEEP_ALL (else KEEP_LAST depth)
+  int32_t depth = 1;      ///< history depth for keep-last (>= 1)
+  std::chrono::nanoseconds deadline = std::chrono::nanoseconds::max();    ///< max() = infinite
+  std::chrono::nanoseconds max_blocking{std::chrono::milliseconds(100)};  ///< reliable writes
+  int32_t late_joiner_depth = 1;  ///< transient-local: samples/instance a late joiner gets
+
+  /// Real-time streams: reliable, keep-last 32, transient-local (late joiners get the newest
+  /// sample), infinite deadline, 100 ms max blocking.
+  static QosProfile stream();
+  /// Latest-value state (health): reliable, keep-last 1, transient-local, 100 ms.
+  static QosProfile state();
+  /// Events: reliable, keep-all, volatile, 100 ms.
+  static QosProfile event();
+};
+
+/// Per-message topic description: `name` (default topic name) and `default_qos()`.
+/// Specialised for every domain message in bus/dds/topics.hpp.
+template <class Msg>
+struct TopicTraits;
+
+/// Conversion between a domain message and its generated wire type. Declared here, defined and
+/// explicitly instantiated for every domain message in bus/dds/topics.cpp (the only translation
+/// unit that sees the generated header). All functions: no allocation, no exceptions.
+template <class Msg>
+struct WireCodec {
+  /// The idlc topic descriptor of the wire type.
+  static const dds_topic_descriptor_t* descriptor() noexcept;
+  /// Zeroes a wire sample, converts `m` into it and dds_write()s it. Returns the retcode.
+  static dds_return_t write(dds_entity_t writer, const Msg& m) noexcept;
+  /// dds_take() of at most one sample into a stack wire sample. Returns the number of samples
+  /// taken (0 or 1) or a negative retcode; `valid` tells whether it carried data (false for
+  /// dispose/unregister notifications); `out` is written only when it did.
+  static dds_return_t take(dds_entity_t reader, Msg& out, bool& valid) noexcept;
+};
+
+namespace detail {
+/// Creates a topic entity (a new one per call; Cyclone shares the underlying topic by name and
+/// type) and a writer/reader on it with `qos`. Throw std::system_error naming the topic.
+Entity create_topic(Participant& p, const dds_topic_descriptor_t* desc, std::string_view name);
+Entity create_writer(Participant& p, const Entity& topic, const QosProfile& qos,
+                     std::string_view name);
+Entity create_reader(Participant& p, const Entity& topic, const QosProfile& qos,
+                     std::string_view name);
+uint32_t matched_readers(dds_entity_t writer) noexcept;
+uint32_t matched_writers(dds_entity_t reader) noexcept;
+uint64_t lost_samples(dds_entity_t reader) noexcept;
+/// Polls `count()` every millisecond until it reaches `n` or `timeout` passes (set-up only).
+bool wait_matched(dds_entity_t entity, bool writer, uint32_t n, std::chrono::nanoseconds timeout);
+}  // namespace detail
+
+/// Typed writer of domain message Msg on its topic.
+template <class Msg>
+class Writer {
+ public:
+  /// Creates the topic entity and the writer, with every QoS policy of `qos` set explicitly.
+  /// @throws std::system_error "create topic <name>: ..." / "create writer on topic <name>: ..."
+  explicit Writer(Participant& p, const QosProfile& qos = TopicTraits<Msg>::default_qos(),
+                  std::string_view topic_name = TopicTraits<Msg>::name)
+      : topic_(detail::create_topic(p, WireCodec<Msg>::descriptor(), topic_name)),
+        writer_(detail::create_writer(p, topic_, qos, topic_name)) {}
+
+  /// Publishes one sample. False on failure (e.g. DDS_RETCODE_TIMEOUT after max_blocking when
+  /// a reliable keep-all reader is full), counted in failures() with last_error().
+  /// Real-time: no allocation in this layer, no exceptions.
+  [[nodiscard]] bool write(const Msg& m) noexcept {
+    const dds_return_t rc = WireCodec<Msg>::write(writer_.get(), m);
+    if (rc < 0) {
+      ++failures_;
+      last_error_ = rc;
+      return false;
+    }
+    ++written_;
+    return true;
+  }
+
+  /// Readers currently matched (publication-matched status, current_count); 0 on error.
+  uint32_t matched() const noexcept { return detail::matched_readers(writer_.get()); }
+  /// Waits (polling, set-up only) until at least `n` readers are matched; false on timeout.
+  bool wait_matched(uint32_t n, std::chrono::nanoseconds timeout) const {
+    return detail::wait_matched(writer_.get(), true, n, timeout);
+  }
+  uint64_t written() const noexcept { return written_; }
+  uint64_t failures() const noexcept { return failures_; }
+  /// Retcode of the most recent failed write (0 if none).
+  dds_return_t last_error() const noexcept { return last_error_; }
+  dds_entity_t handle() const noexcept { return writer_.get(); }
+
+ private:
+  Entity topic_;  // deleted after the writer (reverse declaration order)
+  Entity writer_;
+  uint64_t written_ = 0;
+  uint64_t failures_ = 0;
+  dds_return_t last_error_ = 0;
+};
+
+/// Typed reader of domain message Msg on its topic.
+template <class Msg>
+class Reader {
+ public:
+  /// Creates the topic entity and the reader, with every QoS policy of `qos` set explicitly.
+  /// @throws std::system_error "create topic <name>: ..." / "create reader on topic <name>: ..."
+  explicit Reader(Participant& p, const QosProfile& qos = TopicTraits<Msg>::default_qos(),
+                  std::string_view topic_name = TopicTraits<Msg>::name)
+      : topic_(detail::create_topic(p, WireCodec<Msg>::descriptor(), topic_name)),
+        reader_(detail::create_reader(p, topic_, qos, topic_name)) {}
+
+  /// Takes ONE sample with data if any (oldest first; across instances in Cyclone's order).
+  /// Dispose/unregister notifications met on the way are taken and skipped. False when nothing
+  /// with data is available or on error; `out` is untouched then.
+  /// Real-time: no allocation in this layer, no blocking, no exceptions.
+  [[nodiscard]] bool take(Msg& out) noexcept {
+    for (;;) {
+      bool valid = false;
+      if (WireCodec<Msg>::take(reader_.get(), out, valid) <= 0) return false;
+      if (valid) {
+        ++taken_;
+        return true;
+      }
+    }
+  }
+
+  /// Takes everything available and leaves the last sample with data in `out` (for unkeyed
+  /// latest-value use; on keyed topics that is the last in Cyclone's order, not per instance).
+  /// False when nothing with data was available. Real-time: as take().
+  [[nodiscard]] bool read_latest(Msg& out) noexcept {
+    bool got = false;
+    while (take(out)) got = true;
+    return got;
+  }
+
+  /// Writers currently matched (subscription-matched status, current_count); 0 on error.
+  uint32_t matched() const noexcept { return detail::matched_writers(reader_.get()); }
+  /// Waits (polling, set-up only) until at least `n` writers are matched; false on timeout.
+  bool wait_matched(uint32_t n, std::chrono::nanoseconds timeout) const {
+    return detail::wait_matched(reader_.get(), false, n, timeout);
+  }
+  uint64_t taken() const noexcept { return taken_; }
+  /// Samples DDS reported lost or rejected on this reader (sample-lost + sample-rejected).
+  uint64_t lost() const noexcept { return detail::lost_samples(reader_.get()); }
+  dds_entity_t handle() const noexcept { return reader_.get(); }
+
+ private:
+  Entity topic_;  // deleted after the reader (reverse declaration order)
+  Entity reader_;
+  uint64_t taken_ = 0;
+};
+
+/// A guard condition: a flag another thread (or a signal-safe path) raises to wake a WaitSet.
+/// Level-triggered: stays triggered until reset().
+class GuardCondition {
+ public:
+  /// @throws std::system_error "create guard condition: ..."
+  explicit GuardCondition(Participant& p);
+  /// Raises the flag. Real-time: no allocation, no exceptions.
+  void trigger() noexcept;
+  /// Lowers the flag.
+  void reset() noexcept;
+  /// Reads and lowers the flag; true if it was raised.
+  bool take_triggered() noexcept;
+  dds_entity_t handle() const noexcept { return guard_.get(); }
+
+ private:
+  Entity guard_;
+};
+
+/// A waitset over readers (data available) and guard conditions.
+class WaitSet {
+ public:
+  /// @throws std::system_error "create waitset: ..."
+  explicit WaitSet(Participant& p);
+
+  /// Wakes wait() while `r` holds samples not yet read (a read condition on the reader; level
+  /// triggered, so take everything you want before waiting again). The attach argument reported
+  /// by wait(span) is r.handle(). The read condition lives until this WaitSet or the reader dies.
+  /// @throws std::system_error "attach reader to waitset: ..."
+  template <class Msg>
+  void attach(Reader<Msg>& r) {
+    attach_reader(r.handle());
+  }
+  /// Wakes wait() while `g` is triggered; its attach argument is g.handle().
+  /// @throws std::system_error "attach guard condition to waitset: ..."
+  void attach(GuardCondition& g);
+
+  /// Blocks until something attached is triggered or `timeout` passes (max() = forever).
+  /// @return number of triggered entities, 0 on timeout, < 0 (a retcode) on error.
+  /// Real-time: no allocation, no exceptions (it blocks, by design).
+  int wait(std::chrono::nanoseconds timeout) noexcept;
+  /// As wait(timeout), also storing up to triggered.size() attach arguments (entity handles of
+  /// the triggered readers / guard conditions) in `triggered`.
+  int wait(std::span<dds_attach_t> triggered, std::chrono::nanoseconds timeout) noexcept;
+
+  dds_entity_t handle() const noexcept { return waitset_.get(); }
+
+ private:
+  void attach_reader(dds_entity_t reader);
+  Entity waitset_;
+  std::vector<Entity> conditions_;  // read conditions we created; deleted before the waitset
+};
+
+/// Converts a C++ duration to a Cyclone relative time (max() → DDS_INFINITY, negative → 0).
+dds_duration_t to_duration(std::chrono::nanoseconds d) noexcept;
+
+}  // namespace hil::dds

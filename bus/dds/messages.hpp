@@ -1,0 +1,109 @@
+#pragma once
+/// @file messages.hpp
+/// Domain types of the spacecraft bus: what every node reads and writes.
+///
+/// These are plain, fixed-size C++ structs with no DDS dependency. The generated IDL structs
+/// (idl/hil_msgs.idl) never leave bus/dds: topics.hpp converts between the two at the edge.
+///
+/// Conventions (README "Names and units"): sim time as integer nanoseconds since scenario start
+/// (`t_ns`), the control tick counter `tick` (tick k covers sim time [k*T, (k+1)*T)), quaternions
+/// scalar-first (w, x, y, z), frame-aware names (`q_BN`: attitude of body frame B relative to
+/// inertial frame N; `omega_BN_B`: angular rate of B relative to N, in B components).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+namespace hil::msg {
+
+/// Upper bound on reaction wheels carried by one sample (fixed-size arrays on real-time topics).
+inline constexpr std::size_t kMaxWheels = 8;
+/// Bounded length of node names and health messages on the wire, including the terminating NUL.
+inline constexpr std::size_t kNameLen = 32;
+inline constexpr std::size_t kTextLen = 96;
+
+/// Published by the clock master (dynamics) once per control tick.
+struct SimClock {
+  int64_t t_ns = 0;   ///< [ns] sim time of the start of this tick
+  uint64_t tick = 0;  ///< control tick counter, 0 at scenario start
+  bool end = false;   ///< true on the last sample of the run
+};
+
+/// Ground truth of the plant at the start of a control tick.
+struct TruthState {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  std::array<double, 4> q_BN{1.0, 0.0, 0.0, 0.0};  ///< attitude quaternion (w, x, y, z)
+  std::array<double, 3> omega_BN_B{};              ///< [rad/s] body rate
+  std::array<double, 3> H_N{};                     ///< [N m s] total angular momentum, inertial
+  uint8_t wheel_count = 0;
+  std::array<double, kMaxWheels> wheel_speed_rad_s{};  ///< [rad/s] rotor speed relative to body
+  std::array<double, kMaxWheels> wheel_h_Nms{};        ///< [N m s] rotor axial momentum (absolute)
+};
+
+/// Rate-gyro output (body frame).
+struct GyroSample {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  std::array<double, 3> omega_BN_B{};  ///< [rad/s] measured body rate
+  bool valid = false;
+};
+
+/// Flight software's torque command to all wheels for one tick.
+struct WheelCommand {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  uint8_t count = 0;
+  std::array<double, kMaxWheels> torque_Nm{};  ///< [N m] motor torque on rotor, along its axis
+};
+
+/// Wheel telemetry as reported by the device over CAN (keyed by wheel index).
+struct WheelTelemetry {
+  uint8_t wheel = 0;  ///< key: wheel index in the spacecraft model
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  double speed_rad_s = 0.0;  ///< [rad/s] measured rotor speed
+  double torque_Nm = 0.0;    ///< [N m] torque the device reports applying
+  uint32_t status = 0;       ///< device status bits
+};
+
+/// Physical effect of a wheel device on the plant: the motor torque it really applies
+/// (keyed by wheel index). Separate from the command/telemetry path on CAN.
+struct WheelEffect {
+  uint8_t wheel = 0;  ///< key: wheel index in the spacecraft model
+  int64_t t_ns = 0;
+  uint64_t tick = 0;  ///< the tick this torque applies to
+  double torque_Nm = 0.0;  ///< [N m] torque on the rotor, along its axis
+};
+
+/// Node life-cycle state published on the health topic.
+enum class NodeState : uint8_t { unconfigured = 0, inactive = 1, active = 2, finalized = 3, error = 4 };
+
+/// Health of one node (keyed by node name), transient-local so late joiners see it.
+struct NodeHealth {
+  std::array<char, kNameLen> node{};  ///< key: node instance name, NUL-terminated
+  int64_t t_ns = 0;                   ///< [ns] sim time of the report
+  NodeState state = NodeState::unconfigured;
+  uint32_t errors = 0;    ///< run-time errors counted so far
+  uint32_t warnings = 0;  ///< warnings counted so far
+  std::array<char, kTextLen> message{};  ///< short human-readable status, NUL-terminated
+};
+
+/// Copy a string into a bounded, NUL-terminated char array (truncating).
+template <std::size_t N>
+void set_text(std::array<char, N>& dst, std::string_view src) {
+  const std::size_t n = src.size() < N - 1 ? src.size() : N - 1;
+  for (std::size_t i = 0; i < n; ++i) dst[i] = src[i];
+  for (std::size_t i = n; i < N; ++i) dst[i] = '\0';
+}
+
+/// View a bounded char array as a string (up to the first NUL).
+template <std::size_t N>
+std::string_view get_text(const std::array<char, N>& src) {
+  std::size_t n = 0;
+  while (n < N && src[n] != '\0') ++n;
+  return {src.data(), n};
+}
+
+}  // namespace hil::msg

@@ -1,0 +1,235 @@
+// The one translation unit that sees the generated wire types (idl/hil_msgs.idl): conversion
+// between them and the domain types, and the WireCodec instantiations Writer/Reader use.
+#include "bus/dds/topics.hpp"
+
+#include <algorithm>
+#include <cstddef>
+
+#include "hil_msgs.h"
+
+namespace hil::dds {
+
+namespace {
+
+static_assert(sizeof(hil_msgs_NodeHealth::node) == msg::kNameLen);
+static_assert(sizeof(hil_msgs_NodeHealth::message) == msg::kTextLen);
+static_assert(sizeof(hil_msgs_WheelCommand::torque_Nm) / sizeof(double) == msg::kMaxWheels);
+static_assert(sizeof(hil_msgs_TruthState::wheel_speed_rad_s) / sizeof(double) == msg::kMaxWheels);
+static_assert(static_cast<int>(hil_msgs_NODE_ERROR) == static_cast<int>(msg::NodeState::error));
+static_assert(static_cast<int>(hil_msgs_NODE_FINALIZED) ==
+              static_cast<int>(msg::NodeState::finalized));
+
+// Bounded text: copy up to the first NUL, at most dst_n - 1 characters, NUL-fill the rest.
+void copy_text(const char* src, std::size_t src_n, char* dst, std::size_t dst_n) {
+  std::size_t n = 0;
+  while (n < src_n && n + 1 < dst_n && src[n] != '\0') {
+    dst[n] = src[n];
+    ++n;
+  }
+  std::fill(dst + n, dst + dst_n, '\0');
+}
+
+template <std::size_t N>
+void to_c_array(const std::array<double, N>& src, double (&dst)[N]) {
+  std::copy(src.begin(), src.end(), dst);
+}
+
+template <std::size_t N>
+void from_c_array(const double (&src)[N], std::array<double, N>& dst) {
+  std::copy(src, src + N, dst.begin());
+}
+
+hil_msgs_NodeState to_wire_state(msg::NodeState s) {
+  const auto v = static_cast<uint8_t>(s);
+  return v <= static_cast<uint8_t>(msg::NodeState::error) ? static_cast<hil_msgs_NodeState>(v)
+                                                          : hil_msgs_NODE_ERROR;
+}
+
+msg::NodeState from_wire_state(hil_msgs_NodeState s) {
+  const auto v = static_cast<int>(s);
+  return v >= 0 && v <= static_cast<int>(msg::NodeState::error) ? static_cast<msg::NodeState>(v)
+                                                                : msg::NodeState::error;
+}
+
+// ---- to_wire / from_wire, one pair per topic ------------------------------------------------
+
+void to_wire(const msg::SimClock& m, hil_msgs_SimClock& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.end = m.end;
+}
+void from_wire(const hil_msgs_SimClock& w, msg::SimClock& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.end = w.end;
+}
+
+void to_wire(const msg::TruthState& m, hil_msgs_TruthState& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  to_c_array(m.q_BN, w.q_BN);
+  to_c_array(m.omega_BN_B, w.omega_BN_B);
+  to_c_array(m.H_N, w.H_N);
+  w.wheel_count = m.wheel_count;
+  to_c_array(m.wheel_speed_rad_s, w.wheel_speed_rad_s);
+  to_c_array(m.wheel_h_Nms, w.wheel_h_Nms);
+}
+void from_wire(const hil_msgs_TruthState& w, msg::TruthState& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  from_c_array(w.q_BN, m.q_BN);
+  from_c_array(w.omega_BN_B, m.omega_BN_B);
+  from_c_array(w.H_N, m.H_N);
+  m.wheel_count = w.wheel_count;
+  from_c_array(w.wheel_speed_rad_s, m.wheel_speed_rad_s);
+  from_c_array(w.wheel_h_Nms, m.wheel_h_Nms);
+}
+
+void to_wire(const msg::GyroSample& m, hil_msgs_GyroSample& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  to_c_array(m.omega_BN_B, w.omega_BN_B);
+  w.valid = m.valid;
+}
+void from_wire(const hil_msgs_GyroSample& w, msg::GyroSample& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  from_c_array(w.omega_BN_B, m.omega_BN_B);
+  m.valid = w.valid;
+}
+
+void to_wire(const msg::WheelCommand& m, hil_msgs_WheelCommand& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.count = m.count;
+  to_c_array(m.torque_Nm, w.torque_Nm);
+}
+void from_wire(const hil_msgs_WheelCommand& w, msg::WheelCommand& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.count = w.count;
+  from_c_array(w.torque_Nm, m.torque_Nm);
+}
+
+void to_wire(const msg::WheelTelemetry& m, hil_msgs_WheelTelemetry& w) {
+  w.wheel = m.wheel;
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.speed_rad_s = m.speed_rad_s;
+  w.torque_Nm = m.torque_Nm;
+  w.status = m.status;
+}
+void from_wire(const hil_msgs_WheelTelemetry& w, msg::WheelTelemetry& m) {
+  m.wheel = w.wheel;
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.speed_rad_s = w.speed_rad_s;
+  m.torque_Nm = w.torque_Nm;
+  m.status = w.status;
+}
+
+void to_wire(const msg::WheelEffect& m, hil_msgs_WheelEffect& w) {
+  w.wheel = m.wheel;
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.torque_Nm = m.torque_Nm;
+}
+void from_wire(const hil_msgs_WheelEffect& w, msg::WheelEffect& m) {
+  m.wheel = w.wheel;
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.torque_Nm = w.torque_Nm;
+}
+
+void to_wire(const msg::NodeHealth& m, hil_msgs_NodeHealth& w) {
+  copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
+  w.t_ns = m.t_ns;
+  w.state = to_wire_state(m.state);
+  w.errors = m.errors;
+  w.warnings = m.warnings;
+  copy_text(m.message.data(), m.message.size(), w.message, sizeof w.message);
+}
+void from_wire(const hil_msgs_NodeHealth& w, msg::NodeHealth& m) {
+  copy_text(w.node, sizeof w.node, m.node.data(), m.node.size());
+  m.t_ns = w.t_ns;
+  m.state = from_wire_state(w.state);
+  m.errors = w.errors;
+  m.warnings = w.warnings;
+  copy_text(w.message, sizeof w.message, m.message.data(), m.message.size());
+}
+
+// ---- domain type -> wire type and descriptor ------------------------------------------------
+
+template <class Msg>
+struct Wire;
+
+template <>
+struct Wire<msg::SimClock> {
+  using type = hil_msgs_SimClock;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_SimClock_desc; }
+};
+template <>
+struct Wire<msg::TruthState> {
+  using type = hil_msgs_TruthState;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_TruthState_desc; }
+};
+template <>
+struct Wire<msg::GyroSample> {
+  using type = hil_msgs_GyroSample;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_GyroSample_desc; }
+};
+template <>
+struct Wire<msg::WheelCommand> {
+  using type = hil_msgs_WheelCommand;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_WheelCommand_desc; }
+};
+template <>
+struct Wire<msg::WheelTelemetry> {
+  using type = hil_msgs_WheelTelemetry;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_WheelTelemetry_desc; }
+};
+template <>
+struct Wire<msg::WheelEffect> {
+  using type = hil_msgs_WheelEffect;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_WheelEffect_desc; }
+};
+template <>
+struct Wire<msg::NodeHealth> {
+  using type = hil_msgs_NodeHealth;
+  static const dds_topic_descriptor_t* desc() { return &hil_msgs_NodeHealth_desc; }
+};
+
+}  // namespace
+
+template <class Msg>
+const dds_topic_descriptor_t* WireCodec<Msg>::descriptor() noexcept {
+  return Wire<Msg>::desc();
+}
+
+template <class Msg>
+dds_return_t WireCodec<Msg>::write(dds_entity_t writer, const Msg& m) noexcept {
+  typename Wire<Msg>::type w{};  // zeroed: padding and unused entries go out as zero
+  to_wire(m, w);
+  return dds_write(writer, &w);
+}
+
+template <class Msg>
+dds_return_t WireCodec<Msg>::take(dds_entity_t reader, Msg& out, bool& valid) noexcept {
+  typename Wire<Msg>::type w{};
+  void* samples[1] = {&w};  // caller-provided buffer: Cyclone deserialises into it, no loan
+  dds_sample_info_t info{};
+  const dds_return_t n = dds_take(reader, samples, &info, 1, 1);
+  valid = n > 0 && info.valid_data;
+  if (valid) from_wire(w, out);
+  return n;
+}
+
+template struct WireCodec<msg::SimClock>;
+template struct WireCodec<msg::TruthState>;
+template struct WireCodec<msg::GyroSample>;
+template struct WireCodec<msg::WheelCommand>;
+template struct WireCodec<msg::WheelTelemetry>;
+template struct WireCodec<msg::WheelEffect>;
+template struct WireCodec<msg::NodeHealth>;
+
+}  // namespace hil::dds

@@ -1,0 +1,8 @@
+add_subdirectory(common)
+add_subdirectory(canbus)
+add_subdirectory(dynamics)
+add_subdirectory(sensors)
+add_subdirectory(adcs)
+add_subdirectory(can_gateway)
+add_subdirectory(rw_driver)
+add_subdirectory(hil)

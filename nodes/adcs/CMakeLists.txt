@@ -1,0 +1,10 @@
+# Flight software: control laws (library, tested alone) and the hil-adcs node.
+add_library(hil_adcs STATIC damping_law.cpp)
+add_library(hil::adcs ALIAS hil_adcs)
+target_include_directories(hil_adcs PUBLIC ${HIL_SOURCE_DIR})
+target_link_libraries(hil_adcs PUBLIC Eigen3::Eigen)
+hil_set_warnings(hil_adcs)
+
+add_executable(hil-adcs main.cpp)
+target_link_libraries(hil-adcs PRIVATE hil::adcs hil::node_runtime)
+hil_set_warnings(hil-adcs)

@@ -1,0 +1,85 @@
+// hil-canbus --bus NAME [--metrics FILE] [--log-level LEVEL]
+// Serves the userspace CAN bus NAME until SIGTERM/SIGINT, then writes its counters to FILE.
+// Exit codes: 0 after a clean stop, 1 if the metrics file cannot be written, 2 for set-up
+// errors (bus already running, invalid name), CLI11's codes for bad arguments.
+
+#include <spdlog/cfg/env.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <exception>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "bus/can/sim_bus.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
+
+extern "C" void on_stop_signal(int /*signo*/) { g_stop.store(true); }
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: epoll_wait returns EINTR and the loop sees the flag at once
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Userspace CAN bus server (vcan semantics) for kernels without SocketCAN"};
+  std::string bus;
+  std::string metrics_path;
+  std::string log_level;
+  app.add_option("--bus", bus, "bus name; clients open the channel sim:NAME")->required();
+  app.add_option("--metrics", metrics_path, "write counters as JSON to FILE on exit");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_default_logger(spdlog::stderr_color_mt("canbus"));
+  spdlog::cfg::load_env_levels();
+  if (!log_level.empty()) spdlog::set_level(spdlog::level::from_str(log_level));
+
+  install_stop_handlers();
+  std::unique_ptr<hil::can::SimBusServer> server;
+  try {
+    server = std::make_unique<hil::can::SimBusServer>(bus);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  spdlog::info("userspace CAN bus '{}' ready", bus);
+  server->run(g_stop);
+
+  const hil::can::SimBusServer::Stats s = server->stats();
+  spdlog::info("userspace CAN bus '{}' stopped: {} frames, {} rejected, {} dropped, {} clients",
+               bus, s.frames, s.rejected, s.dropped, s.clients_connected);
+  if (!metrics_path.empty()) {
+    const nlohmann::ordered_json doc = {{"node", "canbus"},
+                                        {"metrics", {{"can_bus_frames", s.frames}}},
+                                        {"counters",
+                                         {{"frames", s.frames},
+                                          {"rejected", s.rejected},
+                                          {"dropped", s.dropped},
+                                          {"clients_connected", s.clients_connected}}}};
+    std::ofstream out(metrics_path, std::ios::trunc);
+    out << doc.dump() << '\n';
+    out.close();
+    if (!out) {
+      spdlog::error("cannot write metrics file '{}'", metrics_path);
+      return 1;
+    }
+  }
+  return 0;
+}

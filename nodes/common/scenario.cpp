@@ -1,0 +1,322 @@
+#include "nodes/common/scenario.hpp"
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include "nodes/common/yaml_reader.hpp"
+
+namespace hil::config {
+
+const char* to_string(NodeType t) {
+  switch (t) {
+    case NodeType::dynamics: return "dynamics";
+    case NodeType::sensors: return "sensors";
+    case NodeType::adcs: return "adcs";
+    case NodeType::can_gateway: return "can-gateway";
+    case NodeType::rw_driver: return "rw-driver";
+  }
+  return "?";
+}
+
+const char* executable_name(NodeType t) {
+  switch (t) {
+    case NodeType::dynamics: return "hil-dynamics";
+    case NodeType::sensors: return "hil-sensors";
+    case NodeType::adcs: return "hil-adcs";
+    case NodeType::can_gateway: return "hil-can-gateway";
+    case NodeType::rw_driver: return "hil-rw-driver";
+  }
+  return "?";
+}
+
+bool Criterion::passes(double value) const {
+  if (!std::isfinite(value)) return false;
+  switch (op) {
+    case CompareOp::le: return value <= limit;
+    case CompareOp::lt: return value < limit;
+    case CompareOp::ge: return value >= limit;
+    case CompareOp::gt: return value > limit;
+  }
+  return false;
+}
+
+const char* Criterion::op_text() const {
+  switch (op) {
+    case CompareOp::le: return "<=";
+    case CompareOp::lt: return "<";
+    case CompareOp::ge: return ">=";
+    case CompareOp::gt: return ">";
+  }
+  return "?";
+}
+
+const NodeEntry* Scenario::node(const std::string& node_name) const {
+  for (const auto& n : nodes) {
+    if (n.name == node_name) return &n;
+  }
+  return nullptr;
+}
+
+std::vector<const NodeEntry*> Scenario::nodes_of(NodeType t) const {
+  std::vector<const NodeEntry*> out;
+  for (const auto& n : nodes) {
+    if (n.type == t) out.push_back(&n);
+  }
+  return out;
+}
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+double positive(const YamlReader& v) {
+  const double x = v.as_double();
+  if (!(x > 0.0)) throw v.error("must be > 0, got " + v.as_string());
+  return x;
+}
+
+NodeType parse_node_type(const YamlReader& v) {
+  static const std::map<std::string, NodeType> kTypes = {
+      {"dynamics", NodeType::dynamics},       {"sensors", NodeType::sensors},
+      {"adcs", NodeType::adcs},               {"can-gateway", NodeType::can_gateway},
+      {"rw-driver", NodeType::rw_driver}};
+  const std::string s = v.as_string();
+  auto it = kTypes.find(s);
+  if (it == kTypes.end()) {
+    throw v.error("unknown node type '" + s +
+                  "' (known: dynamics, sensors, adcs, can-gateway, rw-driver)");
+  }
+  return it->second;
+}
+
+uint8_t parse_node_id(const YamlReader& v) {
+  const int64_t id = v.as_int();
+  if (id < 1 || id > 127) throw v.error("CAN node id must be 1..127, got " + v.as_string());
+  return static_cast<uint8_t>(id);
+}
+
+int parse_wheel(const YamlReader& v, const SpacecraftModel& sc) {
+  const std::string w = v.as_string();
+  const int idx = sc.wheel_index(w);
+  if (idx < 0) {
+    std::string list;
+    for (const auto& s : sc.wheels) list += (list.empty() ? "" : ", ") + s.name;
+    throw v.error("no wheel '" + w + "' in spacecraft '" + sc.name + "' (wheels: " + list + ")");
+  }
+  return idx;
+}
+
+void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& sc) {
+  const auto params = entry.find("params");
+  switch (n.type) {
+    case NodeType::dynamics:
+    case NodeType::adcs:
+      if (params) params->check_keys({});
+      break;
+    case NodeType::sensors:
+      if (params) {
+        params->check_keys({"gyro_noise_rad_s", "seed"});
+        n.sensors.gyro_noise_rad_s = params->get_double("gyro_noise_rad_s", 0.0);
+        if (n.sensors.gyro_noise_rad_s < 0.0) {
+          throw params->at("gyro_noise_rad_s").error("must be >= 0");
+        }
+        n.sensors.seed = static_cast<uint64_t>(params->get_int("seed", 1));
+      }
+      break;
+    case NodeType::can_gateway: {
+      if (!params) throw entry.error("can-gateway needs params.devices");
+      params->check_keys({"devices"});
+      std::set<int> ids;
+      for (const auto& d : params->at("devices").elements()) {
+        d.check_keys({"wheel", "node_id"});
+        GatewayDevice g;
+        g.wheel = d.get_string("wheel");
+        g.wheel_index = parse_wheel(d.at("wheel"), sc);
+        g.node_id = parse_node_id(d.at("node_id"));
+        if (!ids.insert(g.node_id).second) {
+          throw d.at("node_id").error("node id " + std::to_string(g.node_id) + " used twice");
+        }
+        n.gateway.devices.push_back(g);
+      }
+      break;
+    }
+    case NodeType::rw_driver:
+      if (!params) throw entry.error("rw-driver needs params.wheel and params.node_id");
+      params->check_keys({"wheel", "node_id"});
+      n.rw_driver.wheel = params->get_string("wheel");
+      n.rw_driver.wheel_index = parse_wheel(params->at("wheel"), sc);
+      n.rw_driver.node_id = parse_node_id(params->at("node_id"));
+      break;
+  }
+}
+
+void check_name(const YamlReader& v) {
+  const std::string s = v.as_string();
+  if (s.empty() || s.size() >= msg::kNameLen) {
+    throw v.error("node name must be 1.." + std::to_string(msg::kNameLen - 1) + " characters");
+  }
+  for (char c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '_';
+    if (!ok) throw v.error("node name '" + s + "' may use only a-z, 0-9, '-' and '_'");
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  const YamlReader root = YamlReader::load_file(file);
+  root.check_keys({"scenario", "description", "spacecraft", "duration_s", "time", "initial_state",
+                   "adcs", "nodes", "criteria"});
+  Scenario s;
+  s.file = file;
+  s.name = root.get_string("scenario");
+  s.description = root.get_string("description", "");
+
+  const YamlReader sc = root.at("spacecraft");
+  std::filesystem::path sc_path = sc.as_string();
+  if (sc_path.is_relative()) sc_path = file.parent_path() / sc_path;
+  try {
+    s.spacecraft = load_spacecraft(sc_path);
+  } catch (const ConfigError& e) {
+    throw sc.error(std::string("in the spacecraft file: ") + e.what());
+  }
+
+  const YamlReader dur = root.at("duration_s");
+  s.duration_s = positive(dur);
+
+  if (auto t = root.find("time")) {
+    t->check_keys({"mode", "time_scale", "physics_rate_hz", "control_rate_hz"});
+    if (auto m = t->find("mode")) {
+      const std::string mode = m->as_string();
+      if (mode == "lockstep") {
+        s.time.mode = TimeMode::lockstep;
+      } else if (mode == "realtime") {
+        s.time.mode = TimeMode::realtime;
+      } else {
+        throw m->error("unknown time mode '" + mode + "' (known: lockstep, realtime)");
+      }
+    }
+    if (auto v = t->find("time_scale")) s.time.time_scale = positive(*v);
+    if (auto v = t->find("physics_rate_hz")) s.time.physics_rate_hz = positive(*v);
+    if (auto v = t->find("control_rate_hz")) s.time.control_rate_hz = positive(*v);
+    const double ratio = s.time.physics_rate_hz / s.time.control_rate_hz;
+    if (ratio < 1.0 || std::abs(ratio - std::round(ratio)) > 1e-9) {
+      throw t->error("physics_rate_hz must be a whole multiple of control_rate_hz");
+    }
+    const double step_ns = 1e9 / s.time.physics_rate_hz;
+    if (std::abs(step_ns - std::round(step_ns)) > 1e-6) {
+      throw t->at("physics_rate_hz").error("physics step must be a whole number of nanoseconds");
+    }
+  }
+  s.time.steps_per_tick =
+      static_cast<int>(std::lround(s.time.physics_rate_hz / s.time.control_rate_hz));
+  s.time.physics_step_ns = std::llround(1e9 / s.time.physics_rate_hz);
+  s.time.control_period_ns = s.time.physics_step_ns * s.time.steps_per_tick;
+  s.ticks = static_cast<uint64_t>(
+      std::llround(std::ceil(s.duration_s * 1e9 / static_cast<double>(s.time.control_period_ns))));
+  s.duration_ns = static_cast<int64_t>(s.ticks) * s.time.control_period_ns;
+
+  const std::size_t nw = s.spacecraft.wheels.size();
+  s.initial.wheel_h_Nms.assign(nw, 0.0);
+  if (auto init = root.find("initial_state")) {
+    init->check_keys({"q_BN", "omega_BN_B_deg_s", "omega_BN_B_rad_s", "wheel_momentum_Nms"});
+    if (auto q = init->find("q_BN")) {
+      const auto v = q->as_doubles(4);
+      Eigen::Quaterniond qq(v[0], v[1], v[2], v[3]);
+      if (std::abs(qq.norm() - 1.0) > 1e-6) throw q->error("quaternion (w, x, y, z) must have unit norm");
+      s.initial.q_BN = qq.normalized();
+    }
+    if (init->has("omega_BN_B_deg_s") && init->has("omega_BN_B_rad_s")) {
+      throw init->error("give omega_BN_B_deg_s or omega_BN_B_rad_s, not both");
+    }
+    if (auto w = init->find("omega_BN_B_deg_s")) s.initial.omega_BN_B = w->as_vector3() * kDeg;
+    if (auto w = init->find("omega_BN_B_rad_s")) s.initial.omega_BN_B = w->as_vector3();
+    if (auto h = init->find("wheel_momentum_Nms")) s.initial.wheel_h_Nms = h->as_doubles(nw);
+  }
+
+  // Flight-software parameters shared by the adcs node (kept at top level: they are the law).
+  std::optional<YamlReader> adcs_cfg = root.find("adcs");
+
+  std::set<std::string> names;
+  for (const auto& e : root.at("nodes").elements()) {
+    e.check_keys({"name", "type", "params"});
+    NodeEntry n;
+    check_name(e.at("name"));
+    n.name = e.get_string("name");
+    if (!names.insert(n.name).second) throw e.at("name").error("duplicate node name '" + n.name + "'");
+    n.type = parse_node_type(e.at("type"));
+    parse_params(e, n, s.spacecraft);
+    if (n.type == NodeType::adcs) {
+      if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
+      adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad"});
+      const YamlReader law = adcs_cfg->at("law");
+      n.adcs.law = law.as_string();
+      if (n.adcs.law != "two_wheel_damping") {
+        throw law.error("unknown control law '" + n.adcs.law + "' (known: two_wheel_damping)");
+      }
+      const YamlReader gain = adcs_cfg->at("damping_gain_Nms_per_rad");
+      n.adcs.damping_gain = gain.as_doubles(nw);
+      for (double d : n.adcs.damping_gain) {
+        if (!(d > 0.0)) throw gain.error("damping gains d_i must be > 0 (eq. 16)");
+      }
+    }
+    s.nodes.push_back(std::move(n));
+  }
+
+  // Cross-checks between node entries.
+  const YamlReader nodes_key = root.at("nodes");
+  if (s.nodes_of(NodeType::dynamics).size() != 1) {
+    throw nodes_key.error("exactly one node of type 'dynamics' is required (it is the clock master)");
+  }
+  for (NodeType t : {NodeType::sensors, NodeType::adcs, NodeType::can_gateway}) {
+    if (s.nodes_of(t).size() > 1) {
+      throw nodes_key.error(std::string("at most one node of type '") + to_string(t) + "'");
+    }
+  }
+  std::set<int> driver_wheels;
+  std::set<int> driver_ids;
+  const auto gateways = s.nodes_of(NodeType::can_gateway);
+  for (const NodeEntry* d : s.nodes_of(NodeType::rw_driver)) {
+    if (!driver_wheels.insert(d->rw_driver.wheel_index).second) {
+      throw nodes_key.error("two rw-driver nodes drive wheel '" + d->rw_driver.wheel + "'");
+    }
+    if (!driver_ids.insert(d->rw_driver.node_id).second) {
+      throw nodes_key.error("two devices use CAN node id " + std::to_string(d->rw_driver.node_id));
+    }
+    if (gateways.empty()) {
+      throw nodes_key.error("rw-driver '" + d->name + "' needs a can-gateway node to command it");
+    }
+    bool mapped = false;
+    for (const auto& g : gateways.front()->gateway.devices) {
+      mapped |= (g.node_id == d->rw_driver.node_id && g.wheel_index == d->rw_driver.wheel_index);
+    }
+    if (!mapped) {
+      throw nodes_key.error("rw-driver '" + d->name + "' (wheel " + d->rw_driver.wheel +
+                            ", node id " + std::to_string(d->rw_driver.node_id) +
+                            ") is not in the can-gateway's devices");
+    }
+  }
+
+  if (auto crit = root.find("criteria")) {
+    for (const auto& c : crit->elements()) {
+      c.check_keys({"name", "metric", "op", "limit"});
+      Criterion k;
+      k.metric = c.get_string("metric");
+      k.name = c.get_string("name", k.metric);
+      const YamlReader op = c.at("op");
+      const std::string o = op.as_string();
+      if (o == "<=") k.op = CompareOp::le;
+      else if (o == "<") k.op = CompareOp::lt;
+      else if (o == ">=") k.op = CompareOp::ge;
+      else if (o == ">") k.op = CompareOp::gt;
+      else throw op.error("unknown comparison '" + o + "' (known: <=, <, >=, >)");
+      k.limit = c.get_double("limit");
+      s.criteria.push_back(k);
+    }
+  }
+  return s;
+}
+
+}  // namespace hil::config

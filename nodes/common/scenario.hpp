@@ -1,0 +1,117 @@
+#pragma once
+/// @file scenario.hpp
+/// A scenario (config/scenarios/*.yaml): which spacecraft, which nodes with which parameters,
+/// the initial state, the duration, the time mode and the pass criteria. Every node process
+/// and the launcher load the same file, so all of them agree on it; the launcher validates it
+/// completely before any node starts.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nodes/common/spacecraft.hpp"
+
+namespace hil::config {
+
+/// How sim time relates to wall time.
+enum class TimeMode {
+  lockstep,  ///< the clock master waits for every node's work on tick k before tick k+1
+  realtime,  ///< the clock master paces ticks on absolute wall-clock deadlines (× time_scale)
+};
+
+struct TimeConfig {
+  TimeMode mode = TimeMode::lockstep;
+  double time_scale = 1.0;         ///< sim seconds per wall second (realtime mode), > 0
+  double physics_rate_hz = 1000;   ///< integrator rate; must be a multiple of control_rate_hz
+  double control_rate_hz = 10;     ///< control tick rate
+  int64_t physics_step_ns = 1'000'000;   ///< [ns] derived
+  int64_t control_period_ns = 100'000'000;  ///< [ns] derived
+  int steps_per_tick = 100;        ///< derived
+};
+
+struct InitialState {
+  Eigen::Quaterniond q_BN = Eigen::Quaterniond::Identity();  ///< v_N = R(q_BN) v_B
+  Eigen::Vector3d omega_BN_B = Eigen::Vector3d::Zero();      ///< [rad/s]
+  std::vector<double> wheel_h_Nms;  ///< [N m s] absolute axial rotor momentum, one per wheel
+};
+
+/// Node types the launcher knows how to start.
+enum class NodeType { dynamics, sensors, adcs, can_gateway, rw_driver };
+[[nodiscard]] const char* to_string(NodeType t);
+/// Executable name of a node type, found beside the launcher ("hil-dynamics", ...).
+[[nodiscard]] const char* executable_name(NodeType t);
+
+struct SensorsParams {
+  double gyro_noise_rad_s = 0.0;  ///< [rad/s] 1-sigma white noise per axis
+  uint64_t seed = 1;              ///< noise generator seed
+};
+
+struct AdcsParams {
+  std::string law = "two_wheel_damping";
+  std::vector<double> damping_gain;  ///< [N m s/rad] d_i of eq. (16), one per wheel, > 0
+};
+
+struct GatewayDevice {
+  std::string wheel;   ///< wheel name in the spacecraft model
+  int wheel_index = -1;
+  uint8_t node_id = 0;  ///< CAN node id, 1..127
+};
+struct GatewayParams {
+  std::vector<GatewayDevice> devices;
+};
+
+struct RwDriverParams {
+  std::string wheel;
+  int wheel_index = -1;
+  uint8_t node_id = 0;
+};
+
+struct NodeEntry {
+  std::string name;  ///< unique instance name: [a-z0-9_-], at most 31 characters
+  NodeType type = NodeType::dynamics;
+  SensorsParams sensors;
+  AdcsParams adcs;
+  GatewayParams gateway;
+  RwDriverParams rw_driver;
+};
+
+enum class CompareOp { le, lt, ge, gt };
+struct Criterion {
+  std::string name;
+  std::string metric;
+  CompareOp op = CompareOp::le;
+  double limit = 0.0;
+  [[nodiscard]] bool passes(double value) const;
+  [[nodiscard]] const char* op_text() const;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;
+  SpacecraftModel spacecraft;
+  double duration_s = 0.0;
+  int64_t duration_ns = 0;
+  uint64_t ticks = 0;  ///< control ticks in the run
+  TimeConfig time;
+  InitialState initial;
+  std::vector<NodeEntry> nodes;
+  std::vector<Criterion> criteria;
+
+  /// The node entry with this name, or nullptr.
+  [[nodiscard]] const NodeEntry* node(const std::string& node_name) const;
+  /// All entries of one type.
+  [[nodiscard]] std::vector<const NodeEntry*> nodes_of(NodeType t) const;
+};
+
+/// Loads and validates a scenario and the spacecraft it names (path relative to the scenario
+/// file). Throws ConfigError ("FILE:LINE: key 'K': reason") for a missing key, a wrong type, an
+/// unknown key or node type, a non-positive duration or rate, inconsistent rates, a wheel or
+/// node id that does not exist or repeats, an unknown criterion operator.
+Scenario load_scenario(const std::filesystem::path& file);
+
+}  // namespace hil::config

@@ -1,0 +1,19 @@
+# Process supervision for the launcher (spawn, supervise, stop child processes).
+add_library(hil_supervisor STATIC supervisor.cpp)
+add_library(hil::supervisor ALIAS hil_supervisor)
+target_include_directories(hil_supervisor PUBLIC ${HIL_SOURCE_DIR})
+target_link_libraries(hil_supervisor PUBLIC spdlog::spdlog Threads::Threads)
+hil_set_warnings(hil_supervisor)
+
+# The launcher: scenario runs (library, so tests can call it) and the `hil` command.
+add_library(hil_launcher STATIC run_scenario.cpp)
+add_library(hil::launcher ALIAS hil_launcher)
+target_link_libraries(hil_launcher PUBLIC hil::supervisor hil::config hil::bus_can hil::bus_dds
+  nlohmann_json::nlohmann_json spdlog::spdlog)
+hil_set_warnings(hil_launcher)
+
+add_executable(hil main.cpp)
+target_link_libraries(hil PRIVATE hil::launcher CLI11::CLI11)
+hil_set_warnings(hil)
+# `hil run` finds the node executables beside itself.
+add_dependencies(hil hil-dynamics hil-sensors hil-adcs hil-can-gateway hil-rw-driver hil-canbus)

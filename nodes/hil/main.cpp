@@ -1,0 +1,50 @@
+// hil: the testbed's command line. `hil run` launches and supervises a scenario; later
+// subcommands (compare, monitor, bench, can, fault) join here.
+#include <CLI/CLI.hpp>
+#include <spdlog/cfg/env.h>
+#include <spdlog/spdlog.h>
+
+#include "nodes/hil/run_scenario.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"hil — distributed hardware-in-the-loop testbed for spacecraft attitude control",
+               "hil"};
+  app.require_subcommand(1);
+  std::string log_level;
+  app.add_option("--log-level", log_level,
+                 "trace|debug|info|warn|error|critical|off (default: SPDLOG_LEVEL or info)");
+
+  hil::launcher::RunOptions run;
+  auto* cmd_run = app.add_subcommand(
+      "run", "Run a scenario: start every node as a process on one DDS domain, supervise them, "
+             "evaluate the pass criteria and write OUT/summary.json. Exit 0 when it passed, 1 when "
+             "it failed, 2 for bad input (nothing started), 130 when interrupted.");
+  cmd_run->add_option("scenario", run.scenario, "Scenario file (config/scenarios/*.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_run->add_option("--out", run.out, "Run directory (default: out/<scenario>-<UTC time>)");
+  cmd_run->add_option("--can", run.can,
+                      "CAN bus: auto (SocketCAN vcan0 if the kernel has it, else a userspace bus "
+                      "private to this run) | socketcan:IFACE | sim:NAME")
+      ->capture_default_str();
+  cmd_run->add_option("--domain", run.domain, "DDS domain id (0-232)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd_run->add_option("--timeout", run.timeout_s,
+                      "Wall-clock limit in seconds (default: 120 + 2 x the scenario's wall duration)");
+  cmd_run->add_flag("!--no-progress", run.progress, "Do not print progress lines");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  spdlog::set_level(spdlog::level::info);
+  spdlog::cfg::load_env_levels();
+  if (!log_level.empty()) spdlog::set_level(spdlog::level::from_str(log_level));
+  run.log_level = log_level;
+
+  if (*cmd_run) return hil::launcher::run_scenario(run);
+  return 2;
+}

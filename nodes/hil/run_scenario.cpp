@@ -1,0 +1,369 @@
+#include "nodes/hil/run_scenario.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "bus/can/channel.hpp"
+#include "bus/can/sim_bus.hpp"
+#include "bus/dds/dds.hpp"
+#include "bus/dds/topics.hpp"
+#include "nodes/common/yaml_reader.hpp"
+#include "nodes/hil/supervisor.hpp"
+
+namespace hil::launcher {
+
+namespace {
+
+std::atomic<int> g_interrupt{0};
+void on_interrupt(int sig) { g_interrupt.store(sig); }
+
+std::string utc_stamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+struct Launch {
+  std::string name;
+  std::string type;
+  std::filesystem::path exe;
+  std::vector<std::string> args;
+};
+
+nlohmann::json read_json(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  if (!in) return nullptr;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+std::filesystem::path self_dir() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::current_path() : p.parent_path();
+}
+
+nlohmann::json evaluate_criteria(const config::Scenario& s, const nlohmann::json& metrics,
+                                 bool& all_passed) {
+  nlohmann::json out = nlohmann::json::array();
+  all_passed = true;
+  for (const auto& c : s.criteria) {
+    nlohmann::json row{{"name", c.name}, {"metric", c.metric}, {"op", c.op_text()},
+                       {"limit", c.limit}};
+    const auto it = metrics.find(c.metric);
+    if (it == metrics.end() || !it->is_number()) {
+      row["value"] = nullptr;
+      row["passed"] = false;
+      row["reason"] = "metric '" + c.metric + "' was not produced by any node";
+    } else {
+      const double v = it->get<double>();
+      row["value"] = v;
+      row["passed"] = c.passes(v);
+    }
+    all_passed = all_passed && row["passed"].get<bool>();
+    out.push_back(row);
+  }
+  return out;
+}
+
+int run_scenario(const RunOptions& opts) {
+  // 1. Validate everything before anything starts.
+  config::Scenario sc;
+  try {
+    sc = config::load_scenario(opts.scenario);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "hil run: %s\n", e.what());
+    return kExitBadInput;
+  }
+  std::string can_spec;
+  try {
+    // resolve_spec explains its choice at info level; the launcher says it once itself below.
+    const auto level = spdlog::get_level();
+    spdlog::set_level(spdlog::level::warn);
+    can_spec = can::resolve_spec(opts.can);
+    spdlog::set_level(level);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil run: --can: %s\n", e.what());
+    return kExitBadInput;
+  }
+  // A launcher-owned userspace bus gets a name unique to this run, so parallel runs on one
+  // host never share a bus by accident; `sim:NAME` given explicitly is taken as is.
+  const bool own_bus = opts.can == "auto" && can_spec.rfind("sim:", 0) == 0;
+  if (own_bus) can_spec = "sim:hil-" + std::to_string(getpid());
+  const bool sim_bus = can_spec.rfind("sim:", 0) == 0;
+  const std::string bus_name = sim_bus ? can_spec.substr(4) : "";
+
+  const auto bin = opts.bin_dir.empty() ? self_dir() : opts.bin_dir;
+  std::vector<Launch> launches;
+  auto common_args = [&](const std::string& name) {
+    std::vector<std::string> a{"--scenario", std::filesystem::absolute(opts.scenario).string(),
+                               "--name",     name,
+                               "--domain",   std::to_string(opts.domain),
+                               "--can",      can_spec};
+    if (!opts.log_level.empty()) {
+      a.push_back("--log-level");
+      a.push_back(opts.log_level);
+    }
+    return a;
+  };
+  // Devices first, the clock master last (it waits for the others anyway).
+  auto order = [](config::NodeType t) {
+    switch (t) {
+      case config::NodeType::rw_driver: return 0;
+      case config::NodeType::can_gateway: return 1;
+      case config::NodeType::adcs: return 2;
+      case config::NodeType::sensors: return 3;
+      case config::NodeType::dynamics: return 4;
+    }
+    return 5;
+  };
+  std::vector<const config::NodeEntry*> entries;
+  for (const auto& n : sc.nodes) entries.push_back(&n);
+  std::stable_sort(entries.begin(), entries.end(),
+                   [&](auto* a, auto* b) { return order(a->type) < order(b->type); });
+  for (const auto* n : entries) {
+    launches.push_back({n->name, config::to_string(n->type), bin / config::executable_name(n->type),
+                        common_args(n->name)});
+  }
+  for (const auto& l : launches) {
+    if (access(l.exe.c_str(), X_OK) != 0) {
+      std::fprintf(stderr, "hil run: node '%s': executable %s not found (build the project first)\n",
+                   l.name.c_str(), l.exe.c_str());
+      return kExitBadInput;
+    }
+  }
+
+  const auto out = opts.out.empty() ? std::filesystem::path("out") / (sc.name + "-" + utc_stamp())
+                                    : opts.out;
+  std::error_code ec;
+  std::filesystem::create_directories(out / "logs", ec);
+  std::filesystem::remove_all(out / "nodes", ec);
+  std::filesystem::create_directories(out / "nodes", ec);
+  if (ec) {
+    std::fprintf(stderr, "hil run: cannot create out dir %s: %s\n", out.c_str(), ec.message().c_str());
+    return kExitBadInput;
+  }
+  for (auto& l : launches) {
+    l.args.push_back("--out");
+    l.args.push_back(std::filesystem::absolute(out).string());
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  g_interrupt = 0;
+
+  const double timeout_s =
+      opts.timeout_s > 0.0
+          ? opts.timeout_s
+          : 120.0 + 2.0 * sc.duration_s /
+                        (sc.time.mode == config::TimeMode::realtime ? sc.time.time_scale : 1.0);
+  const char* can_note = !own_bus ? ""
+                         : can::kernel_has_socketcan()
+                             ? " (userspace bus: no vcan0 on this host)"
+                             : " (userspace bus: this kernel has no SocketCAN)";
+  std::fprintf(stderr, "hil run: scenario '%s' (%s), %.1f s sim, %s mode, CAN %s%s, DDS domain %u\n",
+               sc.name.c_str(), opts.scenario.c_str(), sc.duration_s,
+               sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime",
+               can_spec.c_str(), can_note, opts.domain);
+  std::fprintf(stderr, "hil run: out dir %s\n", out.c_str());
+
+  // 2. Start. Infrastructure (the userspace CAN bus) has its own supervisor so that it is
+  // stopped after the nodes that use it, never before.
+  Supervisor infra;
+  Supervisor sup;
+  std::map<std::string, std::string> types;
+  std::string failure;
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::size_t alive_max = 0;
+  try {
+    if (sim_bus) {
+      if (!own_bus && can::sim_bus_running(bus_name)) {
+        spdlog::info("using the running userspace CAN bus '{}'", bus_name);
+      } else {
+        std::vector<std::string> a{"--bus", bus_name, "--metrics",
+                                   std::filesystem::absolute(out / "nodes" / "canbus.json").string()};
+        if (!opts.log_level.empty()) {
+          a.push_back("--log-level");
+          a.push_back(opts.log_level);
+        }
+        infra.start({"canbus", bin / "hil-canbus", a, {}, out / "logs" / "canbus.log"});
+        types["canbus"] = "canbus";
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        while (!can::sim_bus_running(bus_name)) {
+          if (auto st = infra.wait_any(std::chrono::milliseconds(20))) {
+            failure = "node 'canbus' " + st->describe() + " before the bus came up";
+            break;
+          }
+          if (std::chrono::steady_clock::now() > until) {
+            failure = "userspace CAN bus did not come up within 10 s";
+            break;
+          }
+        }
+      }
+    }
+    for (const auto& l : launches) {
+      if (!failure.empty()) break;
+      sup.start({l.name, l.exe, l.args, {}, out / "logs" / (l.name + ".log")});
+      types[l.name] = l.type;
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+
+  // 3. Supervise, with progress from the SimClock topic.
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::SimClock>> clock;
+  try {
+    participant = std::make_unique<dds::Participant>(opts.domain);
+    clock = std::make_unique<dds::Reader<msg::SimClock>>(*participant);
+  } catch (const std::exception& e) {
+    spdlog::warn("no progress display: {}", e.what());
+  }
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  auto last_print = std::chrono::steady_clock::now();
+  msg::SimClock latest{};
+  bool completed = false;
+  int interrupted = 0;
+  while (failure.empty()) {
+    alive_max = std::max(alive_max, sup.running() + infra.running());
+    if (auto st = infra.wait_any(std::chrono::milliseconds(0))) {
+      failure = "node '" + st->name + "' " + st->describe() + " during the run";
+      break;
+    }
+    if (auto st = sup.wait_any(std::chrono::milliseconds(100))) {
+      if (st->name == "dynamics" || types[st->name] == "dynamics") {
+        if (st->state == ChildState::exited && st->exit_code == 0) {
+          completed = true;
+        } else {
+          failure = "node '" + st->name + "' " + st->describe();
+        }
+      } else {
+        failure = "node '" + st->name + "' " + st->describe() + " during the run";
+      }
+      if (!failure.empty()) {
+        const auto tail = tail_lines(out / "logs" / (st->name + ".log"), 8);
+        if (!tail.empty()) std::fprintf(stderr, "--- last lines of %s.log ---\n%s", st->name.c_str(), tail.c_str());
+      }
+      break;
+    }
+    if ((interrupted = g_interrupt.load()) != 0) {
+      failure = "interrupted by signal " + std::to_string(interrupted);
+      break;
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (wall > timeout_s) {
+      failure = "wall-clock limit of " + std::to_string(static_cast<int>(timeout_s)) + " s exceeded";
+      break;
+    }
+    if (clock) {
+      msg::SimClock c{};
+      while (clock->take(c)) latest = c;
+    }
+    if (opts.progress && std::chrono::steady_clock::now() - last_print > std::chrono::seconds(1)) {
+      last_print = std::chrono::steady_clock::now();
+      const double t = static_cast<double>(latest.t_ns) * 1e-9;
+      std::fprintf(stderr, "%s[%3.0f%%] sim %7.1f / %.1f s  tick %llu  %5.1fx real time  %zu nodes%s",
+                   tty ? "\r" : "", 100.0 * t / sc.duration_s, t, sc.duration_s,
+                   static_cast<unsigned long long>(latest.tick), wall > 0 ? t / wall : 0.0,
+                   sup.running() + infra.running(), tty ? "" : "\n");
+      std::fflush(stderr);
+    }
+  }
+  if (opts.progress && tty) std::fprintf(stderr, "\n");
+
+  // 4. Stop everything; a node that needs SIGKILL is a failure.
+  auto finals = infra.children();
+  {
+    const auto nodes_final = sup.stop_all(std::chrono::seconds(5));
+    const auto infra_final = infra.stop_all(std::chrono::seconds(5));
+    finals = infra_final;
+    finals.insert(finals.end(), nodes_final.begin(), nodes_final.end());
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::json nodes = nlohmann::json::array();
+  int bad_exits = 0;
+  for (const auto& st : finals) {
+    nlohmann::json n{{"name", st.name}, {"type", types[st.name]}, {"pid", st.pid}};
+    if (st.state == ChildState::exited) {
+      n["exit_code"] = st.exit_code;
+    } else {
+      n["exit_code"] = nullptr;
+      n["signal"] = st.signal;
+    }
+    n["status"] = st.describe();
+    if (!(st.state == ChildState::exited && st.exit_code == 0)) ++bad_exits;
+    const auto j = read_json(out / "nodes" / (st.name + ".json"));
+    if (j.is_object()) {
+      if (j.contains("counters")) n["counters"] = j["counters"];
+      if (j.contains("metrics") && j["metrics"].is_object()) {
+        for (const auto& [k, v] : j["metrics"].items()) {
+          if (metrics.contains(k)) spdlog::warn("metric '{}' reported by two nodes; keeping the first", k);
+          else metrics[k] = v;
+        }
+      }
+    }
+    nodes.push_back(n);
+  }
+  metrics["nodes_alive_max"] = alive_max;
+  metrics["nodes_failed"] = bad_exits;
+  metrics["wall_time_s"] = wall_s;
+
+  bool criteria_ok = false;
+  nlohmann::json criteria = evaluate_criteria(sc, metrics, criteria_ok);
+  nlohmann::json exits{{"name", "all_nodes_exit_0"}, {"metric", "nodes_failed"}, {"op", "<="},
+                       {"limit", 0}, {"value", bad_exits}, {"passed", bad_exits == 0}};
+  criteria.push_back(exits);
+  const bool passed = failure.empty() && completed && criteria_ok && bad_exits == 0;
+
+  nlohmann::json summary{{"scenario", sc.name},
+                         {"file", opts.scenario.string()},
+                         {"description", sc.description},
+                         {"passed", passed},
+                         {"criteria", criteria},
+                         {"metrics", metrics},
+                         {"nodes", nodes},
+                         {"can", can_spec},
+                         {"dds_domain", opts.domain},
+                         {"time_mode", sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
+  if (!failure.empty()) summary["failure"] = failure;
+  {
+    std::ofstream f(out / "summary.json");
+    f << summary.dump(2) << "\n";
+    if (!f) std::fprintf(stderr, "hil run: cannot write %s/summary.json\n", out.c_str());
+  }
+
+  // 5. Report.
+  std::printf("scenario %s: %s\n", sc.name.c_str(), passed ? "PASSED" : "FAILED");
+  if (!failure.empty()) std::printf("  failure: %s\n", failure.c_str());
+  for (const auto& c : criteria) {
+    const std::string value = c["value"].is_null() ? "(missing)" : c["value"].dump();
+    std::printf("  [%s] %-28s %14s %s %s\n", c["passed"].get<bool>() ? "pass" : "FAIL",
+                c["name"].get<std::string>().c_str(), value.c_str(),
+                c["op"].get<std::string>().c_str(), c["limit"].dump().c_str());
+  }
+  std::printf("  summary: %s\n", (out / "summary.json").c_str());
+  if (interrupted) return kExitInterrupted;
+  return passed ? kExitPassed : kExitFailed;
+}
+
+}  // namespace hil::launcher

@@ -1,0 +1,45 @@
+#pragma once
+/// @file run_scenario.hpp
+/// `hil run`: validates a scenario, starts every node as a child process on one DDS domain (and
+/// the userspace CAN bus when the kernel has no SocketCAN), supervises them, shows progress,
+/// stops them all on completion, failure or Ctrl-C, evaluates the pass criteria and writes
+/// OUT/summary.json.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "nodes/common/scenario.hpp"
+
+namespace hil::launcher {
+
+struct RunOptions {
+  std::filesystem::path scenario;
+  std::filesystem::path out;          ///< empty: out/<scenario>-<UTC timestamp>
+  std::string can = "auto";           ///< auto | socketcan:IFACE | sim:NAME
+  uint32_t domain = 0;                ///< DDS domain id
+  std::string log_level;              ///< passed to every node
+  double timeout_s = 0.0;             ///< wall-clock limit; 0 = derived from the scenario
+  bool progress = true;               ///< progress lines on stderr
+  std::filesystem::path bin_dir;      ///< where the node executables are; empty = beside hil
+};
+
+/// Exit codes of `hil run`.
+inline constexpr int kExitPassed = 0;
+inline constexpr int kExitFailed = 1;       ///< the run completed but a criterion failed, or a node failed
+inline constexpr int kExitBadInput = 2;     ///< bad scenario or command line: nothing was started
+inline constexpr int kExitInterrupted = 130;
+
+/// Runs the scenario; returns one of the exit codes above. Prints a one-line reason on stderr
+/// for bad input before any node starts.
+int run_scenario(const RunOptions& opts);
+
+/// Evaluates criteria against merged metrics: the "criteria" array of summary.json.
+nlohmann::json evaluate_criteria(const config::Scenario& s, const nlohmann::json& metrics,
+                                 bool& all_passed);
+
+/// Directory of the running executable (/proc/self/exe).
+std::filesystem::path self_dir();
+
+}  // namespace hil::launcher

@@ -1,0 +1,7 @@
+# Tests mirror the source tree. Labels: unit, integration (later: vcan, bench).
+add_subdirectory(support)
+add_subdirectory(bus/can)
+add_subdirectory(bus/dds)
+add_subdirectory(bus/devices)
+add_subdirectory(nodes)
+add_subdirectory(integration)

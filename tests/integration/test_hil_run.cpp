@@ -1,0 +1,223 @@
+// `hil run` end to end: real processes on a real Cyclone DDS domain and a real CAN bus (the
+// userspace bus on kernels without CAN). Checks summary.json, failure handling and bad input.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "tests/support/temp_dir.hpp"
+
+using hil::test::TempDir;
+using nlohmann::json;
+
+namespace {
+
+uint32_t domain_for(int offset) { return static_cast<uint32_t>(100 + (getpid() % 40) * 3 + offset); }
+
+struct Proc {
+  pid_t pid = -1;
+  std::filesystem::path output;
+};
+
+Proc spawn_hil(const std::vector<std::string>& args, const std::filesystem::path& output) {
+  Proc p;
+  p.output = output;
+  p.pid = fork();
+  if (p.pid == 0) {
+    std::FILE* f = std::fopen(output.c_str(), "w");
+    dup2(fileno(f), 1);
+    dup2(fileno(f), 2);
+    std::vector<char*> argv;
+    std::string exe = HIL_EXE;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  return p;
+}
+
+// Waits for the process; returns its exit code (or 128 + signal), -1 on timeout (then kills it).
+int wait_exit(pid_t pid, std::chrono::seconds limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  int st = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    const pid_t r = waitpid(pid, &st, WNOHANG);
+    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &st, 0);
+  return -1;
+}
+
+std::string slurp(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+json read_summary(const std::filesystem::path& out) {
+  std::ifstream in(out / "summary.json");
+  EXPECT_TRUE(in) << "no summary.json in " << out;
+  return in ? json::parse(in) : json();
+}
+
+// Pid of a running node process whose command line names this out dir and node name.
+pid_t find_node(const std::filesystem::path& out, const std::string& name) {
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = slurp(e.path() / "cmdline");
+    for (auto& c : cmd) c = c == '\0' ? ' ' : c;
+    if (cmd.find("--name " + name + " ") != std::string::npos &&
+        cmd.find(out.string()) != std::string::npos) {
+      return static_cast<pid_t>(std::stoi(pid));
+    }
+  }
+  return -1;
+}
+
+const std::string kShort = std::string(HIL_SOURCE_DIR) + "/tests/integration/data/short_damping.yaml";
+
+}  // namespace
+
+TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  auto p = spawn_hil({"run", kShort, "--out", out.string(), "--domain", std::to_string(domain_for(0))},
+                     dir.path() / "hil.txt");
+  const int rc = wait_exit(p.pid, std::chrono::seconds(240));
+  const std::string text = slurp(dir.path() / "hil.txt");
+  ASSERT_EQ(rc, 0) << text;
+  const json s = read_summary(out);
+  EXPECT_EQ(s["scenario"], "short_damping");
+  EXPECT_TRUE(s["passed"].get<bool>()) << s.dump(2);
+  const auto& m = s["metrics"];
+  EXPECT_GT(m["can_frames"].get<double>(), 0);
+  EXPECT_GT(m["dds_samples"].get<double>(), 0);
+  EXPECT_GE(m["nodes_alive_max"].get<int>(), 5);
+  EXPECT_LT(m["momentum_drift_rel"].get<double>(), 1e-6);
+  EXPECT_GT(m["initial_rate_rad_s"].get<double>(), m["final_rate_rad_s"].get<double>());
+  // Lockstep: every tick went through CAN — 2 RPDO + 1 SYNC sent and 2 TPDO received per tick.
+  for (const auto& n : s["nodes"]) {
+    EXPECT_EQ(n["exit_code"], 0) << n.dump();
+    if (n["name"] == "can-gateway") {
+      EXPECT_EQ(n["counters"]["can_frames_tx"].get<double>(), 300 * 3) << n.dump();
+    }
+    if (n["name"] == "rw-x") {
+      EXPECT_EQ(n["counters"]["syncs"].get<double>(), 300) << n.dump();
+    }
+  }
+  EXPECT_EQ(s["nodes"].size(), 7u);  // six scenario nodes and the userspace CAN bus
+  // Each criterion row carries name, value, limit, passed.
+  for (const auto& c : s["criteria"]) {
+    for (const char* k : {"name", "value", "limit", "passed"}) EXPECT_TRUE(c.contains(k)) << c.dump();
+  }
+  EXPECT_NE(text.find("PASSED"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(out / "logs" / "dynamics.log"));
+}
+
+TEST(HilRun, CrashedNodeFailsTheRunWithItsName) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  auto p = spawn_hil({"run", kShort, "--out", out.string(), "--domain", std::to_string(domain_for(1))},
+                     dir.path() / "hil.txt");
+  pid_t victim = -1;
+  for (int i = 0; i < 200 && victim < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    victim = find_node(out, "sensors");
+  }
+  ASSERT_GT(victim, 0) << "sensors node never appeared";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(victim, SIGKILL);
+  const int rc = wait_exit(p.pid, std::chrono::seconds(60));
+  EXPECT_EQ(rc, 1) << slurp(dir.path() / "hil.txt");
+  const json s = read_summary(out);
+  EXPECT_FALSE(s["passed"].get<bool>());
+  EXPECT_NE(s["failure"].get<std::string>().find("node 'sensors' killed by signal 9"), std::string::npos)
+      << s["failure"];
+  // Every other node was stopped; none is left running.
+  for (const auto& n : s["nodes"]) EXPECT_NE(kill(n["pid"].get<pid_t>(), 0), 0) << n.dump();
+}
+
+TEST(HilRun, InterruptStopsEveryNode) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  auto p = spawn_hil({"run", std::string(HIL_SOURCE_DIR) + "/config/scenarios/two_wheel_damping.yaml",
+                      "--out", out.string(), "--domain", std::to_string(domain_for(2))},
+                     dir.path() / "hil.txt");
+  for (int i = 0; i < 200 && find_node(out, "dynamics") < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  kill(p.pid, SIGINT);
+  const int rc = wait_exit(p.pid, std::chrono::seconds(30));
+  EXPECT_EQ(rc, 130) << slurp(dir.path() / "hil.txt");
+  const json s = read_summary(out);
+  EXPECT_FALSE(s["passed"].get<bool>());
+  EXPECT_NE(s["failure"].get<std::string>().find("interrupted"), std::string::npos);
+  for (const auto& n : s["nodes"]) {
+    EXPECT_NE(kill(n["pid"].get<pid_t>(), 0), 0) << n.dump();
+    EXPECT_EQ(n["exit_code"], 0) << "node did not stop cleanly on SIGTERM: " << n.dump();
+  }
+}
+
+// Malformed scenarios: exit 2 with a one-line reason naming file and key; nothing started.
+struct Bad {
+  const char* label;
+  const char* from;
+  const char* to;
+  const char* expect;
+};
+class HilRunBadInput : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(HilRunBadInput, ExitsBeforeAnyNodeStarts) {
+  const auto& b = GetParam();
+  TempDir dir;
+  std::string text = slurp(kShort);
+  const auto at = text.find(b.from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string(b.from).size(), b.to);
+  // Keep the spacecraft path valid from the temp dir.
+  const std::string sc_from = "../../../config/spacecraft/";
+  text.replace(text.find(sc_from), sc_from.size(), std::string(HIL_SOURCE_DIR) + "/config/spacecraft/");
+  const auto file = dir.write("bad.yaml", text);
+  const auto out = dir.path() / "run";
+  auto p = spawn_hil({"run", file.string(), "--out", out.string()}, dir.path() / "hil.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(20)), 2);
+  const std::string msg = slurp(dir.path() / "hil.txt");
+  EXPECT_NE(msg.find(b.expect), std::string::npos) << msg;
+  EXPECT_NE(msg.find("bad.yaml:"), std::string::npos) << msg;
+  EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << "not one line: " << msg;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "the run started anyway";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, HilRunBadInput,
+    ::testing::Values(Bad{"missing_key", "duration_s: 30\n", "", "missing required key 'duration_s'"},
+                      Bad{"wrong_type", "duration_s: 30", "duration_s: [30]", "key 'duration_s': expected a number"},
+                      Bad{"unknown_node", "type: sensors", "type: magnetometer", "unknown node type 'magnetometer'"},
+                      Bad{"negative_duration", "duration_s: 30", "duration_s: -5", "key 'duration_s': must be > 0"}),
+    [](const auto& p) { return std::string(p.param.label); });
+
+TEST(HilRunCli, HelpAndBadArguments) {
+  TempDir dir;
+  auto p = spawn_hil({"run", "--help"}, dir.path() / "help.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(10)), 0);
+  const std::string help = slurp(dir.path() / "help.txt");
+  for (const char* k : {"--out", "--can", "--domain", "summary.json"}) EXPECT_NE(help.find(k), std::string::npos) << k;
+  p = spawn_hil({"run", "/nonexistent.yaml"}, dir.path() / "bad.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(10)), 2);
+  p = spawn_hil({"run", kShort, "--can", "serial:ttyS0", "--out", (dir.path() / "o").string()},
+                dir.path() / "can.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(10)), 2);
+  EXPECT_NE(slurp(dir.path() / "can.txt").find("--can"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "o"));
+}

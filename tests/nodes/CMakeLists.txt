@@ -1,0 +1,5 @@
+add_subdirectory(common)
+add_subdirectory(dynamics)
+add_subdirectory(adcs)
+add_subdirectory(rw_driver)
+add_subdirectory(hil)

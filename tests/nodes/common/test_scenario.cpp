@@ -1,0 +1,186 @@
+// Scenario and spacecraft loader: the shipped files load, and every malformed input gives a
+// ConfigError naming the file, the line and the key.
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <regex>
+
+#include "nodes/common/scenario.hpp"
+#include "nodes/common/yaml_reader.hpp"
+#include "tests/support/temp_dir.hpp"
+
+using hil::config::ConfigError;
+using hil::config::load_scenario;
+using hil::test::TempDir;
+
+namespace {
+
+const char* kSpacecraft = R"(name: sc
+body:
+  mass_kg: 100
+  inertia_kg_m2: [10, 11, 12]
+wheels:
+  - {name: rw_x, axis_B: [1, 0, 0], inertia_kg_m2: 0.01, max_torque_Nm: 0.1, max_speed_rad_s: 600}
+  - {name: rw_y, axis_B: [0, 2, 0], inertia_kg_m2: 0.01, max_torque_Nm: 0.1, max_speed_rad_s: 600}
+)";
+
+const char* kScenario = R"(scenario: test
+spacecraft: sc.yaml
+duration_s: 5
+time: {mode: lockstep, physics_rate_hz: 1000, control_rate_hz: 10}
+initial_state:
+  omega_BN_B_deg_s: [1, 0, 0]
+  wheel_momentum_Nms: [0.1, 0.2]
+adcs: {law: two_wheel_damping, damping_gain_Nms_per_rad: [1, 1]}
+nodes:
+  - {name: dynamics, type: dynamics}
+  - {name: sensors, type: sensors}
+  - {name: adcs, type: adcs}
+  - name: can-gateway
+    type: can-gateway
+    params: {devices: [{wheel: rw_x, node_id: 0x11}, {wheel: rw_y, node_id: 18}]}
+  - {name: rw-x, type: rw-driver, params: {wheel: rw_x, node_id: 0x11}}
+  - {name: rw-y, type: rw-driver, params: {wheel: rw_y, node_id: 18}}
+criteria:
+  - {metric: rate_reduction, op: ">=", limit: 10}
+)";
+
+// Replace the first occurrence of `from` in the scenario text.
+std::string with(const std::string& from, const std::string& to) {
+  std::string s = kScenario;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// Loads `text` and returns the error message (fails the test if it loads).
+std::string error_of(const std::string& text, const std::string& sc = kSpacecraft) {
+  TempDir dir;
+  dir.write("sc.yaml", sc);
+  const auto file = dir.write("scenario.yaml", text);
+  try {
+    (void)load_scenario(file);
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(dir.path().string()), std::string::npos) << "names no file: " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
+    return msg;
+  }
+  ADD_FAILURE() << "loaded without error";
+  return {};
+}
+
+}  // namespace
+
+TEST(Scenario, ValidFileLoads) {
+  TempDir dir;
+  dir.write("sc.yaml", kSpacecraft);
+  const auto s = load_scenario(dir.write("scenario.yaml", kScenario));
+  EXPECT_EQ(s.name, "test");
+  EXPECT_EQ(s.ticks, 50u);
+  EXPECT_EQ(s.time.steps_per_tick, 100);
+  EXPECT_EQ(s.time.control_period_ns, 100'000'000);
+  EXPECT_NEAR(s.initial.omega_BN_B.x(), std::numbers::pi / 180.0, 1e-15);
+  ASSERT_EQ(s.spacecraft.wheels.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.spacecraft.wheels[1].axis_B.y(), 1.0);  // normalised
+  ASSERT_EQ(s.nodes.size(), 6u);
+  EXPECT_EQ(s.node("rw-y")->rw_driver.node_id, 18);
+  EXPECT_EQ(s.node("rw-x")->rw_driver.wheel_index, 0);
+  EXPECT_EQ(s.node("can-gateway")->gateway.devices[0].node_id, 0x11);
+  ASSERT_EQ(s.criteria.size(), 1u);
+  EXPECT_EQ(s.criteria[0].name, "rate_reduction");
+  EXPECT_TRUE(s.criteria[0].passes(10.0));
+  EXPECT_FALSE(s.criteria[0].passes(9.9));
+}
+
+TEST(Scenario, ShippedScenarioLoads) {
+  const auto s = load_scenario(hil::test::source_path("config/scenarios/two_wheel_damping.yaml"));
+  EXPECT_GE(s.nodes.size(), 5u);
+  EXPECT_NEAR(s.initial.omega_BN_B.norm(), std::numbers::pi / 180.0, 1e-4 * std::numbers::pi / 180.0);
+  double h = 0;
+  for (double x : s.initial.wheel_h_Nms) h += x * x;
+  EXPECT_NEAR(std::sqrt(h), 1.0, 1e-12);
+  // Components on all three axes, as the scenario promises.
+  for (int i = 0; i < 3; ++i) EXPECT_GT(std::abs(s.initial.omega_BN_B[i]), 1e-3);
+}
+
+struct BadCase {
+  const char* label;
+  std::string text;
+  const char* expect_in_message;
+};
+
+class ScenarioErrors : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ScenarioErrors, NamesFileKeyAndReason) {
+  const auto& c = GetParam();
+  const std::string msg = error_of(c.text);
+  EXPECT_NE(msg.find(c.expect_in_message), std::string::npos) << "message: " << msg;
+  EXPECT_TRUE(std::regex_search(msg, std::regex(R"(\.yaml:\d+: )"))) << "no line number: " << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Malformed, ScenarioErrors,
+    ::testing::Values(
+        BadCase{"missing_key", with("duration_s: 5\n", ""), "missing required key 'duration_s'"},
+        BadCase{"wrong_type", with("duration_s: 5", "duration_s: five"),
+                "key 'duration_s': expected a number, got the string 'five'"},
+        BadCase{"negative_duration", with("duration_s: 5", "duration_s: -1"),
+                "key 'duration_s': must be > 0"},
+        BadCase{"unknown_node_type", with("type: sensors", "type: startracker"),
+                "unknown node type 'startracker'"},
+        BadCase{"unknown_key", with("duration_s: 5", "duraton_s: 5"), "key 'duraton_s': unknown key"},
+        BadCase{"vector_size", with("[1, 0, 0]", "[1, 0]"),
+                "key 'initial_state.omega_BN_B_deg_s': expected a sequence of 3 numbers"},
+        BadCase{"wheel_count", with("[0.1, 0.2]", "[0.1]"), "initial_state.wheel_momentum_Nms"},
+        BadCase{"unknown_wheel", with("{wheel: rw_x, node_id: 0x11}}", "{wheel: rw_z, node_id: 0x11}}"),
+                "no wheel 'rw_z'"},
+        BadCase{"node_id_range", with("node_id: 18}]", "node_id: 200}]"), "node id must be 1..127"},
+        BadCase{"duplicate_name", with("{name: sensors, type: sensors}", "{name: adcs, type: sensors}"),
+                "duplicate node name 'adcs'"},
+        BadCase{"bad_rates", with("control_rate_hz: 10", "control_rate_hz: 3"),
+                "whole multiple of control_rate_hz"},
+        BadCase{"bad_mode", with("mode: lockstep", "mode: warp"), "unknown time mode 'warp'"},
+        BadCase{"bad_op", with("op: \">=\"", "op: \"=>\""), "unknown comparison '=>'"},
+        BadCase{"bad_gain", with("damping_gain_Nms_per_rad: [1, 1]", "damping_gain_Nms_per_rad: [1, -1]"),
+                "must be > 0"},
+        BadCase{"no_dynamics", with("{name: dynamics, type: dynamics}", "{name: dyn2, type: sensors}"),
+                "exactly one node of type 'dynamics'"},
+        BadCase{"unmapped_driver", with("{wheel: rw_y, node_id: 18}]}", "]}"),
+                "is not in the can-gateway's devices"},
+        BadCase{"bad_name", with("name: rw-y,", "name: RW Y,"), "may use only"},
+        BadCase{"yaml_syntax", with("duration_s: 5", "duration_s: [5"), "YAML syntax error"}),
+    [](const auto& p) { return std::string(p.param.label); });
+
+TEST(ScenarioErrors, MissingFile) {
+  try {
+    (void)load_scenario("/nonexistent/scenario.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.yaml: cannot open"), std::string::npos);
+  }
+}
+
+TEST(SpacecraftErrors, BadInertiaAndWheels) {
+  auto sc_with = [](const std::string& from, const std::string& to) {
+    std::string s = kSpacecraft;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  struct Case { std::string sc; const char* expect; };
+  const Case cases[] = {
+      {sc_with("[10, 11, 12]", "[10, -11, 12]"), "positive definite"},
+      {sc_with("[10, 11, 12]", "[1, 1, 12]"), "triangle inequality"},
+      {sc_with("[10, 11, 12]", "[[10, 1, 0], [0, 11, 0], [0, 0, 12]]"), "symmetric"},
+      {sc_with("axis_B: [0, 2, 0]", "axis_B: [0, 0, 0]"), "spin axis must be non-zero"},
+      {sc_with("max_speed_rad_s: 600}\n  - {name: rw_y", "max_speed_rad_s: 0}\n  - {name: rw_y"), "must be > 0"},
+      {sc_with("name: rw_y", "name: rw_x"), "duplicate wheel name"},
+      {sc_with("mass_kg: 100", "mass: 100"), "unknown key"},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = error_of(kScenario, c.sc);
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+    EXPECT_NE(msg.find("sc.yaml"), std::string::npos) << "names no spacecraft file: " << msg;
+  }
+}

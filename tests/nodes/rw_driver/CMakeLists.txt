@@ -1,0 +1,4 @@
+add_executable(test_reaction_wheel_device test_reaction_wheel_device.cpp)
+target_link_libraries(test_reaction_wheel_device PRIVATE hil::rw_driver hil::test_support)
+hil_set_warnings(test_reaction_wheel_device)
+gtest_discover_tests(test_reaction_wheel_device PROPERTIES LABELS unit)
