@@ -1,7 +1,9 @@
-# Tests mirror the source tree. Labels: unit, integration (later: vcan, bench).
+# Tests mirror the source tree. Labels: unit, integration, vcan (later: bench, browser, netns).
 add_subdirectory(support)
 add_subdirectory(bus/can)
+add_subdirectory(bus/canopen)
 add_subdirectory(bus/dds)
 add_subdirectory(bus/devices)
 add_subdirectory(nodes)
 add_subdirectory(integration)
+add_subdirectory(vcan)

@@ -8,3 +8,7 @@ hil_set_warnings(hil_adcs)
 add_executable(hil-adcs main.cpp)
 target_link_libraries(hil-adcs PRIVATE hil::adcs hil::node_runtime)
 hil_set_warnings(hil-adcs)
+
+# Seed 001 (Zhang & Hao) and seed 000 (Gou & Li) control laws, one library each.
+add_subdirectory(zhang_hao)
+add_subdirectory(gou_li)

@@ -1,3 +1,6 @@
+# General rigid multibody plant (own library).
+add_subdirectory(multibody)
+
 # Plant dynamics: the gyrostat model (library, tested alone) and the hil-dynamics node.
 add_library(hil_dynamics STATIC gyrostat.cpp)
 add_library(hil::dynamics ALIAS hil_dynamics)

@@ -85,6 +85,8 @@ pid_t find_node(const std::filesystem::path& out, const std::string& name) {
 }
 
 const std::string kShort = std::string(HIL_SOURCE_DIR) + "/tests/integration/data/short_damping.yaml";
+const std::string kRealtime =
+    std::string(HIL_SOURCE_DIR) + "/tests/integration/data/short_damping_realtime.yaml";
 
 }  // namespace
 
@@ -105,14 +107,15 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
   EXPECT_GE(m["nodes_alive_max"].get<int>(), 5);
   EXPECT_LT(m["momentum_drift_rel"].get<double>(), 1e-6);
   EXPECT_GT(m["initial_rate_rad_s"].get<double>(), m["final_rate_rad_s"].get<double>());
-  // Lockstep: every tick went through CAN — 2 RPDO + 1 SYNC sent and 2 TPDO received per tick.
+  // Lockstep: every tick went through CAN — 2 RPDO + 1 SYNC sent and 2 TPDO received per tick,
+  // for the 300 ticks and the final state (tick 300) the flight software still answers.
   for (const auto& n : s["nodes"]) {
     EXPECT_EQ(n["exit_code"], 0) << n.dump();
     if (n["name"] == "can-gateway") {
-      EXPECT_EQ(n["counters"]["can_frames_tx"].get<double>(), 300 * 3) << n.dump();
+      EXPECT_EQ(n["counters"]["can_frames_tx"].get<double>(), 301 * 3) << n.dump();
     }
     if (n["name"] == "rw-x") {
-      EXPECT_EQ(n["counters"]["syncs"].get<double>(), 300) << n.dump();
+      EXPECT_EQ(n["counters"]["syncs"].get<double>(), 301) << n.dump();
     }
   }
   EXPECT_EQ(s["nodes"].size(), 7u);  // six scenario nodes and the userspace CAN bus
@@ -127,7 +130,7 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
 TEST(HilRun, CrashedNodeFailsTheRunWithItsName) {
   TempDir dir;
   const auto out = dir.path() / "run";
-  auto p = spawn_hil({"run", kShort, "--out", out.string(), "--domain", std::to_string(domain_for(1))},
+  auto p = spawn_hil({"run", kRealtime, "--out", out.string(), "--domain", std::to_string(domain_for(1))},
                      dir.path() / "hil.txt");
   pid_t victim = -1;
   for (int i = 0; i < 200 && victim < 0; ++i) {
@@ -150,8 +153,7 @@ TEST(HilRun, CrashedNodeFailsTheRunWithItsName) {
 TEST(HilRun, InterruptStopsEveryNode) {
   TempDir dir;
   const auto out = dir.path() / "run";
-  auto p = spawn_hil({"run", std::string(HIL_SOURCE_DIR) + "/config/scenarios/two_wheel_damping.yaml",
-                      "--out", out.string(), "--domain", std::to_string(domain_for(2))},
+  auto p = spawn_hil({"run", kRealtime, "--out", out.string(), "--domain", std::to_string(domain_for(2))},
                      dir.path() / "hil.txt");
   for (int i = 0; i < 200 && find_node(out, "dynamics") < 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -176,6 +178,7 @@ struct Bad {
   const char* to;
   const char* expect;
 };
+void PrintTo(const Bad& b, std::ostream* os) { *os << b.label; }
 class HilRunBadInput : public ::testing::TestWithParam<Bad> {};
 
 TEST_P(HilRunBadInput, ExitsBeforeAnyNodeStarts) {

@@ -111,6 +111,8 @@ struct BadCase {
   const char* expect_in_message;
 };
 
+void PrintTo(const BadCase& b, std::ostream* os) { *os << b.label; }
+
 class ScenarioErrors : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(ScenarioErrors, NamesFileKeyAndReason) {
