@@ -17,8 +17,10 @@
 
 namespace hil::msg {
 
-/// Upper bound on reaction wheels carried by one sample (fixed-size arrays on real-time topics).
+/// Upper bounds carried by one sample (fixed-size arrays on real-time topics).
 inline constexpr std::size_t kMaxWheels = 8;
+inline constexpr std::size_t kMaxThrusters = 8;
+inline constexpr std::size_t kMaxJoints = 8;
 /// Bounded length of node names and health messages on the wire, including the terminating NUL.
 inline constexpr std::size_t kNameLen = 32;
 inline constexpr std::size_t kTextLen = 96;
@@ -28,6 +30,7 @@ struct SimClock {
   int64_t t_ns = 0;   ///< [ns] sim time of the start of this tick
   uint64_t tick = 0;  ///< control tick counter, 0 at scenario start
   bool end = false;   ///< true on the last sample of the run
+  bool operator==(const SimClock&) const = default;
 };
 
 /// Ground truth of the plant at the start of a control tick.
@@ -40,6 +43,77 @@ struct TruthState {
   uint8_t wheel_count = 0;
   std::array<double, kMaxWheels> wheel_speed_rad_s{};  ///< [rad/s] rotor speed relative to body
   std::array<double, kMaxWheels> wheel_h_Nms{};        ///< [N m s] rotor axial momentum (absolute)
+  uint8_t joint_count = 0;
+  std::array<double, kMaxJoints> joint_angle_rad{};    ///< [rad] gimbal joint angles
+  std::array<double, kMaxJoints> joint_rate_rad_s{};   ///< [rad/s] gimbal joint rates
+  bool operator==(const TruthState&) const = default;
+};
+
+/// Star-tracker output: attitude of the body frame.
+struct AttitudeSample {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  std::array<double, 4> q_BN{1.0, 0.0, 0.0, 0.0};  ///< measured attitude (w, x, y, z)
+  bool valid = false;
+  bool operator==(const AttitudeSample&) const = default;
+};
+
+/// Gimbal encoder output: joint angles and rates.
+struct EncoderSample {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  uint8_t count = 0;
+  std::array<double, kMaxJoints> angle_rad{};   ///< [rad]
+  std::array<double, kMaxJoints> rate_rad_s{};  ///< [rad/s]
+  bool valid = false;
+  bool operator==(const EncoderSample&) const = default;
+};
+
+/// Flight software's valve on-times for the coming control period, from its start.
+struct ThrusterCommand {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  uint8_t count = 0;
+  std::array<double, kMaxThrusters> on_time_s{};  ///< [s] 0 .. control period
+  bool operator==(const ThrusterCommand&) const = default;
+};
+
+/// What a thruster really delivered to the plant over one control period (keyed by thruster).
+struct ThrusterEffect {
+  uint8_t thruster = 0;  ///< key: thruster index in the spacecraft model
+  int64_t t_ns = 0;
+  uint64_t tick = 0;       ///< the tick this firing belongs to
+  double on_time_s = 0.0;  ///< [s] valve open time from the start of the tick
+  double thrust_N = 0.0;   ///< [N] thrust while open
+  bool operator==(const ThrusterEffect&) const = default;
+};
+
+/// Thruster telemetry as reported by the valve device over CAN (keyed by thruster).
+struct ThrusterTelemetry {
+  uint8_t thruster = 0;  ///< key
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  double on_time_s = 0.0;  ///< [s] delivered on-time in the last period
+  uint32_t cycles = 0;     ///< valve open/close cycles so far
+  bool operator==(const ThrusterTelemetry&) const = default;
+};
+
+/// Flight software's gimbal motor torque commands for one tick.
+struct GimbalCommand {
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  uint8_t count = 0;
+  std::array<double, kMaxJoints> torque_Nm{};  ///< [N m] motor torque on each joint
+  bool operator==(const GimbalCommand&) const = default;
+};
+
+/// The motor torque a gimbal device really applies to a joint (keyed by joint).
+struct GimbalEffect {
+  uint8_t joint = 0;  ///< key: joint index in the spacecraft model
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  double torque_Nm = 0.0;  ///< [N m]
+  bool operator==(const GimbalEffect&) const = default;
 };
 
 /// Rate-gyro output (body frame).
@@ -48,6 +122,7 @@ struct GyroSample {
   uint64_t tick = 0;
   std::array<double, 3> omega_BN_B{};  ///< [rad/s] measured body rate
   bool valid = false;
+  bool operator==(const GyroSample&) const = default;
 };
 
 /// Flight software's torque command to all wheels for one tick.
@@ -56,6 +131,7 @@ struct WheelCommand {
   uint64_t tick = 0;
   uint8_t count = 0;
   std::array<double, kMaxWheels> torque_Nm{};  ///< [N m] motor torque on rotor, along its axis
+  bool operator==(const WheelCommand&) const = default;
 };
 
 /// Wheel telemetry as reported by the device over CAN (keyed by wheel index).
@@ -66,6 +142,7 @@ struct WheelTelemetry {
   double speed_rad_s = 0.0;  ///< [rad/s] measured rotor speed
   double torque_Nm = 0.0;    ///< [N m] torque the device reports applying
   uint32_t status = 0;       ///< device status bits
+  bool operator==(const WheelTelemetry&) const = default;
 };
 
 /// Physical effect of a wheel device on the plant: the motor torque it really applies
@@ -75,6 +152,7 @@ struct WheelEffect {
   int64_t t_ns = 0;
   uint64_t tick = 0;  ///< the tick this torque applies to
   double torque_Nm = 0.0;  ///< [N m] torque on the rotor, along its axis
+  bool operator==(const WheelEffect&) const = default;
 };
 
 /// Node life-cycle state published on the health topic.
@@ -88,6 +166,7 @@ struct NodeHealth {
   uint32_t errors = 0;    ///< run-time errors counted so far
   uint32_t warnings = 0;  ///< warnings counted so far
   std::array<char, kTextLen> message{};  ///< short human-readable status, NUL-terminated
+  bool operator==(const NodeHealth&) const = default;
 };
 
 /// Copy a string into a bounded, NUL-terminated char array (truncating).

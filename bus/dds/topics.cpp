@@ -15,6 +15,9 @@ static_assert(sizeof(hil_msgs_NodeHealth::node) == msg::kNameLen);
 static_assert(sizeof(hil_msgs_NodeHealth::message) == msg::kTextLen);
 static_assert(sizeof(hil_msgs_WheelCommand::torque_Nm) / sizeof(double) == msg::kMaxWheels);
 static_assert(sizeof(hil_msgs_TruthState::wheel_speed_rad_s) / sizeof(double) == msg::kMaxWheels);
+static_assert(sizeof(hil_msgs_TruthState::joint_angle_rad) / sizeof(double) == msg::kMaxJoints);
+static_assert(sizeof(hil_msgs_ThrusterCommand::on_time_s) / sizeof(double) == msg::kMaxThrusters);
+static_assert(sizeof(hil_msgs_GimbalCommand::torque_Nm) / sizeof(double) == msg::kMaxJoints);
 static_assert(static_cast<int>(hil_msgs_NODE_ERROR) == static_cast<int>(msg::NodeState::error));
 static_assert(static_cast<int>(hil_msgs_NODE_FINALIZED) ==
               static_cast<int>(msg::NodeState::finalized));
@@ -73,6 +76,9 @@ void to_wire(const msg::TruthState& m, hil_msgs_TruthState& w) {
   w.wheel_count = m.wheel_count;
   to_c_array(m.wheel_speed_rad_s, w.wheel_speed_rad_s);
   to_c_array(m.wheel_h_Nms, w.wheel_h_Nms);
+  w.joint_count = m.joint_count;
+  to_c_array(m.joint_angle_rad, w.joint_angle_rad);
+  to_c_array(m.joint_rate_rad_s, w.joint_rate_rad_s);
 }
 void from_wire(const hil_msgs_TruthState& w, msg::TruthState& m) {
   m.t_ns = w.t_ns;
@@ -83,6 +89,9 @@ void from_wire(const hil_msgs_TruthState& w, msg::TruthState& m) {
   m.wheel_count = w.wheel_count;
   from_c_array(w.wheel_speed_rad_s, m.wheel_speed_rad_s);
   from_c_array(w.wheel_h_Nms, m.wheel_h_Nms);
+  m.joint_count = w.joint_count;
+  from_c_array(w.joint_angle_rad, m.joint_angle_rad);
+  from_c_array(w.joint_rate_rad_s, m.joint_rate_rad_s);
 }
 
 void to_wire(const msg::GyroSample& m, hil_msgs_GyroSample& w) {
@@ -141,6 +150,105 @@ void from_wire(const hil_msgs_WheelEffect& w, msg::WheelEffect& m) {
   m.torque_Nm = w.torque_Nm;
 }
 
+void to_wire(const msg::AttitudeSample& m, hil_msgs_AttitudeSample& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  to_c_array(m.q_BN, w.q_BN);
+  w.valid = m.valid;
+}
+void from_wire(const hil_msgs_AttitudeSample& w, msg::AttitudeSample& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  from_c_array(w.q_BN, m.q_BN);
+  m.valid = w.valid;
+}
+
+void to_wire(const msg::EncoderSample& m, hil_msgs_EncoderSample& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.count = m.count;
+  to_c_array(m.angle_rad, w.angle_rad);
+  to_c_array(m.rate_rad_s, w.rate_rad_s);
+  w.valid = m.valid;
+}
+void from_wire(const hil_msgs_EncoderSample& w, msg::EncoderSample& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.count = w.count;
+  from_c_array(w.angle_rad, m.angle_rad);
+  from_c_array(w.rate_rad_s, m.rate_rad_s);
+  m.valid = w.valid;
+}
+
+void to_wire(const msg::ThrusterCommand& m, hil_msgs_ThrusterCommand& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.count = m.count;
+  to_c_array(m.on_time_s, w.on_time_s);
+}
+void from_wire(const hil_msgs_ThrusterCommand& w, msg::ThrusterCommand& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.count = w.count;
+  from_c_array(w.on_time_s, m.on_time_s);
+}
+
+void to_wire(const msg::ThrusterEffect& m, hil_msgs_ThrusterEffect& w) {
+  w.thruster = m.thruster;
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.on_time_s = m.on_time_s;
+  w.thrust_N = m.thrust_N;
+}
+void from_wire(const hil_msgs_ThrusterEffect& w, msg::ThrusterEffect& m) {
+  m.thruster = w.thruster;
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.on_time_s = w.on_time_s;
+  m.thrust_N = w.thrust_N;
+}
+
+void to_wire(const msg::ThrusterTelemetry& m, hil_msgs_ThrusterTelemetry& w) {
+  w.thruster = m.thruster;
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.on_time_s = m.on_time_s;
+  w.cycles = m.cycles;
+}
+void from_wire(const hil_msgs_ThrusterTelemetry& w, msg::ThrusterTelemetry& m) {
+  m.thruster = w.thruster;
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.on_time_s = w.on_time_s;
+  m.cycles = w.cycles;
+}
+
+void to_wire(const msg::GimbalCommand& m, hil_msgs_GimbalCommand& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.count = m.count;
+  to_c_array(m.torque_Nm, w.torque_Nm);
+}
+void from_wire(const hil_msgs_GimbalCommand& w, msg::GimbalCommand& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.count = w.count;
+  from_c_array(w.torque_Nm, m.torque_Nm);
+}
+
+void to_wire(const msg::GimbalEffect& m, hil_msgs_GimbalEffect& w) {
+  w.joint = m.joint;
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.torque_Nm = m.torque_Nm;
+}
+void from_wire(const hil_msgs_GimbalEffect& w, msg::GimbalEffect& m) {
+  m.joint = w.joint;
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.torque_Nm = w.torque_Nm;
+}
+
 void to_wire(const msg::NodeHealth& m, hil_msgs_NodeHealth& w) {
   copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
   w.t_ns = m.t_ns;
@@ -163,41 +271,14 @@ void from_wire(const hil_msgs_NodeHealth& w, msg::NodeHealth& m) {
 template <class Msg>
 struct Wire;
 
-template <>
-struct Wire<msg::SimClock> {
-  using type = hil_msgs_SimClock;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_SimClock_desc; }
-};
-template <>
-struct Wire<msg::TruthState> {
-  using type = hil_msgs_TruthState;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_TruthState_desc; }
-};
-template <>
-struct Wire<msg::GyroSample> {
-  using type = hil_msgs_GyroSample;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_GyroSample_desc; }
-};
-template <>
-struct Wire<msg::WheelCommand> {
-  using type = hil_msgs_WheelCommand;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_WheelCommand_desc; }
-};
-template <>
-struct Wire<msg::WheelTelemetry> {
-  using type = hil_msgs_WheelTelemetry;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_WheelTelemetry_desc; }
-};
-template <>
-struct Wire<msg::WheelEffect> {
-  using type = hil_msgs_WheelEffect;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_WheelEffect_desc; }
-};
-template <>
-struct Wire<msg::NodeHealth> {
-  using type = hil_msgs_NodeHealth;
-  static const dds_topic_descriptor_t* desc() { return &hil_msgs_NodeHealth_desc; }
-};
+#define HIL_DDS_WIRE(T, QOS)                                                          \
+  template <>                                                                         \
+  struct Wire<msg::T> {                                                               \
+    using type = hil_msgs_##T;                                                        \
+    static const dds_topic_descriptor_t* desc() { return &hil_msgs_##T##_desc; }       \
+  };
+HIL_DDS_TOPICS(HIL_DDS_WIRE)
+#undef HIL_DDS_WIRE
 
 }  // namespace
 
@@ -224,12 +305,8 @@ dds_return_t WireCodec<Msg>::take(dds_entity_t reader, Msg& out, bool& valid) no
   return n;
 }
 
-template struct WireCodec<msg::SimClock>;
-template struct WireCodec<msg::TruthState>;
-template struct WireCodec<msg::GyroSample>;
-template struct WireCodec<msg::WheelCommand>;
-template struct WireCodec<msg::WheelTelemetry>;
-template struct WireCodec<msg::WheelEffect>;
-template struct WireCodec<msg::NodeHealth>;
+#define HIL_DDS_INSTANTIATE(T, QOS) template struct WireCodec<msg::T>;
+HIL_DDS_TOPICS(HIL_DDS_INSTANTIATE)
+#undef HIL_DDS_INSTANTIATE
 
 }  // namespace hil::dds

@@ -18,6 +18,13 @@
 /// | WheelTelemetry | msg::WheelTelemetry | wheel | stream()        |
 /// | WheelEffect    | msg::WheelEffect    | wheel | stream()        |
 /// | NodeHealth     | msg::NodeHealth     | node  | state()         |
+/// | AttitudeSample | msg::AttitudeSample | -     | stream()        |
+/// | EncoderSample  | msg::EncoderSample  | -     | stream()        |
+/// | ThrusterCommand| msg::ThrusterCommand| -     | stream()        |
+/// | ThrusterEffect | msg::ThrusterEffect | thruster | stream()     |
+/// | ThrusterTelemetry | msg::ThrusterTelemetry | thruster | stream() |
+/// | GimbalCommand  | msg::GimbalCommand  | -     | stream()        |
+/// | GimbalEffect   | msg::GimbalEffect   | joint | stream()        |
 ///
 /// Conversion to the wire (topics.cpp): every field is copied; wheel arrays are copied whole
 /// (all kMaxWheels entries, whatever the count); text is truncated to its bound with a NUL
@@ -29,55 +36,31 @@
 
 namespace hil::dds {
 
-template <>
-struct TopicTraits<msg::SimClock> {
-  static constexpr const char* name = "SimClock";
-  static QosProfile default_qos() { return QosProfile::stream(); }
-};
+/// Every topic of the spacecraft bus: X(type, default QoS profile). The topic name is the type name.
+#define HIL_DDS_TOPICS(X)                 \
+  X(SimClock, stream)                     \
+  X(TruthState, stream)                   \
+  X(GyroSample, stream)                   \
+  X(AttitudeSample, stream)               \
+  X(EncoderSample, stream)                \
+  X(WheelCommand, stream)                 \
+  X(WheelTelemetry, stream)               \
+  X(WheelEffect, stream)                  \
+  X(ThrusterCommand, stream)              \
+  X(ThrusterEffect, stream)               \
+  X(ThrusterTelemetry, stream)            \
+  X(GimbalCommand, stream)                \
+  X(GimbalEffect, stream)                 \
+  X(NodeHealth, state)
 
-template <>
-struct TopicTraits<msg::TruthState> {
-  static constexpr const char* name = "TruthState";
-  static QosProfile default_qos() { return QosProfile::stream(); }
-};
-
-template <>
-struct TopicTraits<msg::GyroSample> {
-  static constexpr const char* name = "GyroSample";
-  static QosProfile default_qos() { return QosProfile::stream(); }
-};
-
-template <>
-struct TopicTraits<msg::WheelCommand> {
-  static constexpr const char* name = "WheelCommand";
-  static QosProfile default_qos() { return QosProfile::stream(); }
-};
-
-template <>
-struct TopicTraits<msg::WheelTelemetry> {
-  static constexpr const char* name = "WheelTelemetry";
-  static QosProfile default_qos() { return QosProfile::stream(); }
-};
-
-template <>
-struct TopicTraits<msg::WheelEffect> {
-  static constexpr const char* name = "WheelEffect";
-  static QosProfile default_qos() { return QosProfile::stream(); }
-};
-
-template <>
-struct TopicTraits<msg::NodeHealth> {
-  static constexpr const char* name = "NodeHealth";
-  static QosProfile default_qos() { return QosProfile::state(); }
-};
-
-// The codecs are compiled once, in topics.cpp.
-extern template struct WireCodec<msg::SimClock>;
-extern template struct WireCodec<msg::TruthState>;
-extern template struct WireCodec<msg::GyroSample>;
-extern template struct WireCodec<msg::WheelCommand>;
-extern template struct WireCodec<msg::WheelTelemetry>;
-extern template struct WireCodec<msg::WheelEffect>;
-extern template struct WireCodec<msg::NodeHealth>;
+#define HIL_DDS_TOPIC_TRAITS(T, QOS)                                       \
+  template <>                                                              \
+  struct TopicTraits<msg::T> {                                             \
+    static constexpr const char* name = #T;                                \
+    static QosProfile default_qos() { return QosProfile::QOS(); }          \
+  };                                                                       \
+  extern template struct WireCodec<msg::T>;
+HIL_DDS_TOPICS(HIL_DDS_TOPIC_TRAITS)
+#undef HIL_DDS_TOPIC_TRAITS
 
 }  // namespace hil::dds

@@ -1,6 +1,7 @@
-// hil-can-gateway: bridges DDS and the CAN bus. DDS WheelCommand -> one RPDO1 per configured
-// device, then a SYNC (the control tick on CAN); TPDO1 telemetry from the devices -> DDS
-// WheelTelemetry. Two threads: DDS -> CAN (this one) and CAN -> DDS.
+// hil-can-gateway: bridges DDS and the CAN bus. For each control tick: the DDS WheelCommand and
+// ThrusterCommand of that tick -> the RPDOs of every configured device, then one SYNC (the
+// control tick on CAN). TPDO telemetry from the devices -> DDS WheelTelemetry and
+// ThrusterTelemetry. Two threads: DDS -> CAN (this one) and CAN -> DDS.
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 
 #include "bus/can/channel.hpp"
 #include "bus/devices/reaction_wheel_pdo.hpp"
+#include "bus/devices/thruster_valve_pdo.hpp"
 #include "nodes/common/node_runtime.hpp"
 
 using namespace hil;
@@ -15,18 +17,31 @@ using namespace hil;
 namespace {
 
 int run(node::NodeContext& ctx) {
+  using config::DeviceKind;
+  namespace dv = devices::valve;
   const auto& devices = ctx.entry->gateway.devices;
+  bool have_wheels = false, have_valves = false;
   auto can = can::open_channel(ctx.opts.can);
   std::vector<can_filter> filters;
   for (const auto& d : devices) {
-    filters.push_back({devices::rw::tpdo1_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
+    if (d.kind == DeviceKind::reaction_wheel) {
+      have_wheels = true;
+      filters.push_back({devices::rw::tpdo1_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
+    } else {
+      have_valves = true;
+      filters.push_back({dv::tpdo_cob_id(d.node_id, 0), CAN_SFF_MASK | CAN_EFF_FLAG});
+      filters.push_back({dv::tpdo_cob_id(d.node_id, 1), CAN_SFF_MASK | CAN_EFF_FLAG});
+    }
   }
   can->set_filters(filters);
 
   dds::Reader<msg::WheelCommand> commands(*ctx.participant);
+  dds::Reader<msg::ThrusterCommand> thruster_commands(*ctx.participant);
   dds::Writer<msg::WheelTelemetry> telemetry(*ctx.participant);
+  dds::Writer<msg::ThrusterTelemetry> thruster_telemetry(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(commands);
+  ws.attach(thruster_commands);
 
   std::atomic<uint64_t> frames_tx{0}, frames_rx{0}, samples_in{0}, samples_out{0};
   std::atomic<uint64_t> rejected{0}, tx_errors{0};
@@ -48,6 +63,29 @@ int run(node::NodeContext& ctx) {
       ++frames_rx;
       bool known = false;
       for (const auto& d : devices) {
+        if (d.kind == DeviceKind::thruster_valve) {
+          for (int pdo = 0; pdo < 2 && !known; ++pdo) {
+            if ((rx.frame.can_id & CAN_EFF_MASK) != dv::tpdo_cob_id(d.node_id, pdo)) continue;
+            known = true;
+            const auto t = dv::decode_delivered(d.node_id, pdo, rx.frame);
+            if (!t) {
+              if (rejected++ < 10) spdlog::warn("malformed valve TPDO from node {}", d.node_id);
+              break;
+            }
+            for (std::size_t i = 0; i < dv::kValvesPerPdo; ++i) {
+              const std::size_t v = static_cast<std::size_t>(pdo) * dv::kValvesPerPdo + i;
+              if (v >= d.thruster_indices.size()) break;
+              msg::ThrusterTelemetry tt{};
+              tt.thruster = static_cast<uint8_t>(d.thruster_indices[v]);
+              tt.tick = last_tick;
+              tt.t_ns = last_t_ns;
+              tt.on_time_s = (*t)[i];
+              if (thruster_telemetry.write(tt)) ++samples_out;
+            }
+          }
+          if (known) break;
+          continue;
+        }
         if ((rx.frame.can_id & CAN_EFF_MASK) != devices::rw::tpdo1_cob_id(d.node_id)) continue;
         known = true;
         const auto t = devices::rw::decode_telemetry(d.node_id, rx.frame);
@@ -78,19 +116,58 @@ int run(node::NodeContext& ctx) {
       spdlog::warn("CAN send failed for id 0x{:03x}", f.can_id);
     }
   };
-  msg::WheelCommand c{};
+  // A tick goes out on CAN once every command stream the devices need has delivered it.
+  msg::WheelCommand wc{};
+  msg::ThrusterCommand tc{};
+  bool have_wc = false, have_tc = false;
+  uint64_t dropped_commands = 0;
+  auto flush = [&] {
+    if ((have_wheels && !have_wc) || (have_valves && !have_tc)) return;
+    if (have_wheels && have_valves && wc.tick != tc.tick) {
+      // Streams out of step (a sample was lost): keep the newer one, drop the older.
+      ++dropped_commands;
+      if (wc.tick < tc.tick) have_wc = false; else have_tc = false;
+      return;
+    }
+    const uint64_t tick = have_wheels ? wc.tick : tc.tick;
+    last_tick = tick;
+    last_t_ns = have_wheels ? wc.t_ns : tc.t_ns;
+    for (const auto& d : devices) {
+      if (d.kind == DeviceKind::reaction_wheel) {
+        const auto i = static_cast<std::size_t>(d.wheel_index);
+        const double tau = i < wc.count ? wc.torque_Nm[i] : 0.0;
+        send(devices::rw::encode_command(d.node_id, {tau}));
+        continue;
+      }
+      std::array<double, dv::kMaxValves> on{};
+      for (std::size_t v = 0; v < d.thruster_indices.size(); ++v) {
+        const auto i = static_cast<std::size_t>(d.thruster_indices[v]);
+        on[v] = i < tc.count ? tc.on_time_s[i] : 0.0;
+      }
+      send(dv::encode_command(d.node_id, 0, {on[0], on[1], on[2], on[3]}));
+      if (d.thruster_indices.size() > dv::kValvesPerPdo) {
+        send(dv::encode_command(d.node_id, 1, {on[4], on[5], on[6], on[7]}));
+      }
+    }
+    send(devices::rw::encode_sync(devices::rw::sync_counter_for_tick(tick)));
+    have_wc = have_tc = false;
+  };
   while (!node::stop_requested() && !can_closed) {
     (void)ws.wait(std::chrono::milliseconds(100));
-    while (commands.take(c)) {
-      ++samples_in;
-      last_tick = c.tick;
-      last_t_ns = c.t_ns;
-      for (const auto& d : devices) {
-        const auto i = static_cast<std::size_t>(d.wheel_index);
-        const double tau = i < c.count ? c.torque_Nm[i] : 0.0;
-        send(devices::rw::encode_command(d.node_id, {tau}));
+    for (;;) {
+      bool progressed = false;
+      if (!have_wc && commands.take(wc)) {
+        ++samples_in;
+        have_wc = progressed = true;
       }
-      send(devices::rw::encode_sync(devices::rw::sync_counter_for_tick(c.tick)));
+      if (!have_tc && thruster_commands.take(tc)) {
+        ++samples_in;
+        have_tc = progressed = true;
+      }
+      if (!have_wheels) have_wc = false;
+      if (!have_valves) have_tc = false;
+      flush();
+      if (!progressed) break;
     }
   }
   rx_thread.join();
@@ -104,6 +181,7 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("can_rejected", static_cast<double>(rejected));
   ctx.metrics.counter("dds_commands_in", static_cast<double>(samples_in));
   ctx.metrics.counter("dds_telemetry_out", static_cast<double>(samples_out));
+  ctx.metrics.counter("dropped_commands", static_cast<double>(dropped_commands));
   return can_closed ? 1 : 0;
 }
 

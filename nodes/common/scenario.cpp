@@ -16,6 +16,7 @@ const char* to_string(NodeType t) {
     case NodeType::adcs: return "adcs";
     case NodeType::can_gateway: return "can-gateway";
     case NodeType::rw_driver: return "rw-driver";
+    case NodeType::thruster_driver: return "thruster-driver";
   }
   return "?";
 }
@@ -27,6 +28,7 @@ const char* executable_name(NodeType t) {
     case NodeType::adcs: return "hil-adcs";
     case NodeType::can_gateway: return "hil-can-gateway";
     case NodeType::rw_driver: return "hil-rw-driver";
+    case NodeType::thruster_driver: return "hil-thruster-driver";
   }
   return "?";
 }
@@ -81,12 +83,12 @@ NodeType parse_node_type(const YamlReader& v) {
   static const std::map<std::string, NodeType> kTypes = {
       {"dynamics", NodeType::dynamics},       {"sensors", NodeType::sensors},
       {"adcs", NodeType::adcs},               {"can-gateway", NodeType::can_gateway},
-      {"rw-driver", NodeType::rw_driver}};
+      {"rw-driver", NodeType::rw_driver},     {"thruster-driver", NodeType::thruster_driver}};
   const std::string s = v.as_string();
   auto it = kTypes.find(s);
   if (it == kTypes.end()) {
     throw v.error("unknown node type '" + s +
-                  "' (known: dynamics, sensors, adcs, can-gateway, rw-driver)");
+                  "' (known: dynamics, sensors, adcs, can-gateway, rw-driver, thruster-driver)");
   }
   return it->second;
 }
@@ -104,6 +106,39 @@ int parse_wheel(const YamlReader& v, const SpacecraftModel& sc) {
     std::string list;
     for (const auto& s : sc.wheels) list += (list.empty() ? "" : ", ") + s.name;
     throw v.error("no wheel '" + w + "' in spacecraft '" + sc.name + "' (wheels: " + list + ")");
+  }
+  return idx;
+}
+
+std::vector<int> parse_thrusters(const YamlReader& v, const SpacecraftModel& sc,
+                                 std::vector<std::string>& names) {
+  std::vector<int> idx;
+  const auto list = v.elements();
+  if (list.empty() || list.size() > msg::kMaxThrusters) {
+    throw v.error("a valve device drives 1.." + std::to_string(msg::kMaxThrusters) + " thrusters");
+  }
+  for (const auto& e : list) {
+    const std::string t = e.as_string();
+    int found = -1;
+    for (std::size_t i = 0; i < sc.thrusters.size(); ++i) {
+      if (sc.thrusters[i].name == t) found = static_cast<int>(i);
+    }
+    if (found < 0) {
+      std::string known;
+      for (const auto& th : sc.thrusters) known += (known.empty() ? "" : ", ") + th.name;
+      throw e.error("no thruster '" + t + "' in spacecraft '" + sc.name + "' (thrusters: " +
+                    (known.empty() ? "none" : known) + ")");
+    }
+    for (int i : idx) {
+      if (i == found) throw e.error("thruster '" + t + "' listed twice");
+    }
+    if (static_cast<std::size_t>(found) >= msg::kMaxThrusters) {
+      throw e.error("thruster '" + t + "' is number " + std::to_string(found + 1) +
+                    " of the spacecraft; the bus carries the first " +
+                    std::to_string(msg::kMaxThrusters));
+    }
+    idx.push_back(found);
+    names.push_back(t);
   }
   return idx;
 }
@@ -130,10 +165,18 @@ void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& 
       params->check_keys({"devices"});
       std::set<int> ids;
       for (const auto& d : params->at("devices").elements()) {
-        d.check_keys({"wheel", "node_id"});
+        d.check_keys({"wheel", "thrusters", "node_id"});
         GatewayDevice g;
-        g.wheel = d.get_string("wheel");
-        g.wheel_index = parse_wheel(d.at("wheel"), sc);
+        if (d.has("wheel") == d.has("thrusters")) {
+          throw d.error("a device has either 'wheel' (reaction wheel) or 'thrusters' (valve device)");
+        }
+        if (d.has("wheel")) {
+          g.wheel = d.get_string("wheel");
+          g.wheel_index = parse_wheel(d.at("wheel"), sc);
+        } else {
+          g.kind = DeviceKind::thruster_valve;
+          g.thruster_indices = parse_thrusters(d.at("thrusters"), sc, g.thrusters);
+        }
         g.node_id = parse_node_id(d.at("node_id"));
         if (!ids.insert(g.node_id).second) {
           throw d.at("node_id").error("node id " + std::to_string(g.node_id) + " used twice");
@@ -148,6 +191,13 @@ void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& 
       n.rw_driver.wheel = params->get_string("wheel");
       n.rw_driver.wheel_index = parse_wheel(params->at("wheel"), sc);
       n.rw_driver.node_id = parse_node_id(params->at("node_id"));
+      break;
+    case NodeType::thruster_driver:
+      if (!params) throw entry.error("thruster-driver needs params.thrusters and params.node_id");
+      params->check_keys({"thrusters", "node_id"});
+      n.thruster_driver.thruster_indices =
+          parse_thrusters(params->at("thrusters"), sc, n.thruster_driver.thrusters);
+      n.thruster_driver.node_id = parse_node_id(params->at("node_id"));
       break;
   }
 }
@@ -238,6 +288,14 @@ Scenario load_scenario(const std::filesystem::path& file) {
 
   // Flight-software parameters shared by the adcs node (kept at top level: they are the law).
   std::optional<YamlReader> adcs_cfg = root.find("adcs");
+  if (adcs_cfg) {
+    if (auto q = adcs_cfg->find("target_q_BN")) {
+      const auto v = q->as_doubles(4);
+      Eigen::Quaterniond qq(v[0], v[1], v[2], v[3]);
+      if (std::abs(qq.norm() - 1.0) > 1e-6) throw q->error("quaternion (w, x, y, z) must have unit norm");
+      s.target_q_BN = qq.normalized();
+    }
+  }
 
   std::set<std::string> names;
   for (const auto& e : root.at("nodes").elements()) {
@@ -250,7 +308,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     parse_params(e, n, s.spacecraft);
     if (n.type == NodeType::adcs) {
       if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
-      adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad"});
+      adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN"});
       const YamlReader law = adcs_cfg->at("law");
       n.adcs.law = law.as_string();
       if (n.adcs.law != "two_wheel_damping") {
@@ -277,7 +335,31 @@ Scenario load_scenario(const std::filesystem::path& file) {
   }
   std::set<int> driver_wheels;
   std::set<int> driver_ids;
+  std::set<int> driver_thrusters;
   const auto gateways = s.nodes_of(NodeType::can_gateway);
+  for (const NodeEntry* d : s.nodes_of(NodeType::thruster_driver)) {
+    const auto& p = d->thruster_driver;
+    for (std::size_t i = 0; i < p.thruster_indices.size(); ++i) {
+      if (!driver_thrusters.insert(p.thruster_indices[i]).second) {
+        throw nodes_key.error("two thruster-driver nodes drive thruster '" + p.thrusters[i] + "'");
+      }
+    }
+    if (!driver_ids.insert(p.node_id).second) {
+      throw nodes_key.error("two devices use CAN node id " + std::to_string(p.node_id));
+    }
+    if (gateways.empty()) {
+      throw nodes_key.error("thruster-driver '" + d->name + "' needs a can-gateway node to command it");
+    }
+    bool mapped = false;
+    for (const auto& g : gateways.front()->gateway.devices) {
+      mapped |= (g.kind == DeviceKind::thruster_valve && g.node_id == p.node_id &&
+                 g.thruster_indices == p.thruster_indices);
+    }
+    if (!mapped) {
+      throw nodes_key.error("thruster-driver '" + d->name + "' (node id " + std::to_string(p.node_id) +
+                            ") is not in the can-gateway's devices with the same thrusters");
+    }
+  }
   for (const NodeEntry* d : s.nodes_of(NodeType::rw_driver)) {
     if (!driver_wheels.insert(d->rw_driver.wheel_index).second) {
       throw nodes_key.error("two rw-driver nodes drive wheel '" + d->rw_driver.wheel + "'");
@@ -290,7 +372,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
     }
     bool mapped = false;
     for (const auto& g : gateways.front()->gateway.devices) {
-      mapped |= (g.node_id == d->rw_driver.node_id && g.wheel_index == d->rw_driver.wheel_index);
+      mapped |= (g.kind == DeviceKind::reaction_wheel && g.node_id == d->rw_driver.node_id &&
+                 g.wheel_index == d->rw_driver.wheel_index);
     }
     if (!mapped) {
       throw nodes_key.error("rw-driver '" + d->name + "' (wheel " + d->rw_driver.wheel +

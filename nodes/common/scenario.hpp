@@ -40,7 +40,7 @@ struct InitialState {
 };
 
 /// Node types the launcher knows how to start.
-enum class NodeType { dynamics, sensors, adcs, can_gateway, rw_driver };
+enum class NodeType { dynamics, sensors, adcs, can_gateway, rw_driver, thruster_driver };
 [[nodiscard]] const char* to_string(NodeType t);
 /// Executable name of a node type, found beside the launcher ("hil-dynamics", ...).
 [[nodiscard]] const char* executable_name(NodeType t);
@@ -55,9 +55,16 @@ struct AdcsParams {
   std::vector<double> damping_gain;  ///< [N m s/rad] d_i of eq. (16), one per wheel, > 0
 };
 
+enum class DeviceKind { reaction_wheel, thruster_valve };
+
+/// One CAN device the gateway commands: a reaction wheel (`wheel: NAME`) or a thruster-valve
+/// device driving several thrusters (`thrusters: [NAME, ...]`, valve i = i-th name).
 struct GatewayDevice {
-  std::string wheel;   ///< wheel name in the spacecraft model
+  DeviceKind kind = DeviceKind::reaction_wheel;
+  std::string wheel;   ///< wheel name in the spacecraft model (reaction_wheel)
   int wheel_index = -1;
+  std::vector<std::string> thrusters;  ///< thruster names (thruster_valve), at most 8
+  std::vector<int> thruster_indices;
   uint8_t node_id = 0;  ///< CAN node id, 1..127
 };
 struct GatewayParams {
@@ -70,6 +77,12 @@ struct RwDriverParams {
   uint8_t node_id = 0;
 };
 
+struct ThrusterDriverParams {
+  std::vector<std::string> thrusters;  ///< valve i drives the i-th thruster, at most 8
+  std::vector<int> thruster_indices;
+  uint8_t node_id = 0;
+};
+
 struct NodeEntry {
   std::string name;  ///< unique instance name: [a-z0-9_-], at most 31 characters
   NodeType type = NodeType::dynamics;
@@ -77,6 +90,7 @@ struct NodeEntry {
   AdcsParams adcs;
   GatewayParams gateway;
   RwDriverParams rw_driver;
+  ThrusterDriverParams thruster_driver;
 };
 
 enum class CompareOp { le, lt, ge, gt };
@@ -101,6 +115,9 @@ struct Scenario {
   InitialState initial;
   std::vector<NodeEntry> nodes;
   std::vector<Criterion> criteria;
+  /// Attitude the flight software is asked to reach (adcs.target_q_BN), also what the run's
+  /// attitude error is measured against.
+  std::optional<Eigen::Quaterniond> target_q_BN;
 
   /// The node entry with this name, or nullptr.
   [[nodiscard]] const NodeEntry* node(const std::string& node_name) const;

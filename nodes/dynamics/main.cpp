@@ -1,17 +1,19 @@
 // hil-dynamics: the plant and the clock master. Integrates the spacecraft at the physics rate,
-// publishes SimClock and TruthState once per control tick, and takes the wheels' physical
-// effect (WheelEffect, from the emulated devices) as its input. In lockstep it waits for every
-// driven wheel's effect of tick k before integrating tick k; in realtime it paces ticks on
-// absolute wall-clock deadlines and uses the latest effects.
+// publishes SimClock and TruthState once per control tick, and takes the devices' physical
+// effects (WheelEffect, ThrusterEffect) as its inputs. In lockstep it waits for every driven
+// actuator's effect of tick k before integrating tick k; in realtime it paces ticks on absolute
+// wall-clock deadlines and uses the latest effects.
 #include <spdlog/spdlog.h>
 
 #include <cmath>
-#include <limits>
+#include <cstdio>
 #include <ctime>
 #include <set>
 
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/dynamics/effect_inputs.hpp"
 #include "nodes/dynamics/gyrostat.hpp"
+#include "nodes/dynamics/run_metrics.hpp"
 
 using namespace hil;
 
@@ -34,6 +36,18 @@ msg::TruthState make_truth(const dynamics::GyrostatModel& m, const dynamics::Gyr
   return t;
 }
 
+dynamics::TickSample sample_of(const dynamics::GyrostatModel& m, const dynamics::GyrostatState& s,
+                               double t_s) {
+  dynamics::TickSample x;
+  x.t_s = t_s;
+  x.q_BN = s.q_BN;
+  x.omega_BN_B = s.omega_BN_B;
+  x.H_B = dynamics::momentum_B(m, s);
+  x.H_N = s.q_BN * x.H_B;
+  x.body_H_N = s.q_BN * dynamics::body_momentum_B(m, s);
+  return x;
+}
+
 void sleep_until(int64_t deadline_ns) {
   timespec ts{};
   ts.tv_sec = deadline_ns / 1'000'000'000;
@@ -43,26 +57,76 @@ void sleep_until(int64_t deadline_ns) {
   }
 }
 
+/// Time series of the run for plots: one row per tick, CSV with a header.
+class TruthCsv {
+ public:
+  TruthCsv(const std::filesystem::path& out, std::size_t wheels) : wheels_(wheels) {
+    if (out.empty()) return;
+    f_ = std::fopen((out / "truth.csv").c_str(), "w");
+    if (!f_) {
+      spdlog::warn("cannot write {}/truth.csv: no time series for plots", out.string());
+      return;
+    }
+    std::fprintf(f_, "t_s,q_w,q_x,q_y,q_z,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,rate_rad_s,"
+                     "H_x_Nms,H_y_Nms,H_z_Nms,H_Nms,jet_impulse_Nms,attitude_error_deg");
+    for (std::size_t i = 0; i < wheels_; ++i) std::fprintf(f_, ",wheel%zu_h_Nms,wheel%zu_speed_rad_s", i, i);
+    std::fprintf(f_, "\n");
+  }
+  ~TruthCsv() {
+    if (f_) std::fclose(f_);
+  }
+  TruthCsv(const TruthCsv&) = delete;
+  TruthCsv& operator=(const TruthCsv&) = delete;
+  void row(const dynamics::TickSample& x, const msg::TruthState& t, double jet_impulse, double att_err) {
+    if (!f_) return;
+    std::fprintf(f_, "%.6f,%.12g,%.12g,%.12g,%.12g,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.6e",
+                 x.t_s, x.q_BN.w(), x.q_BN.x(), x.q_BN.y(), x.q_BN.z(), x.omega_BN_B.x(),
+                 x.omega_BN_B.y(), x.omega_BN_B.z(), x.omega_BN_B.norm(), x.H_N.x(), x.H_N.y(),
+                 x.H_N.z(), x.H_N.norm(), jet_impulse, att_err);
+    for (std::size_t i = 0; i < wheels_; ++i) {
+      std::fprintf(f_, ",%.9e,%.6e", t.wheel_h_Nms[i], t.wheel_speed_rad_s[i]);
+    }
+    std::fprintf(f_, "\n");
+  }
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::size_t wheels_;
+};
+
 int run(node::NodeContext& ctx) {
   const auto& sc = ctx.scenario;
-  const auto model = dynamics::make_model(sc.spacecraft);
+  const auto& craft = sc.spacecraft;
+  const auto model = dynamics::make_model(craft);
   dynamics::GyrostatState state;
   state.q_BN = sc.initial.q_BN;
   state.omega_BN_B = sc.initial.omega_BN_B;
   for (std::size_t i = 0; i < model.wheel_count; ++i) state.h[i] = sc.initial.wheel_h_Nms[i];
 
-  // Wheels whose effect comes from a device; the others get no motor torque.
-  std::set<std::size_t> driven;
+  // Actuators whose effect comes from a device; the others get no input.
+  std::set<std::size_t> driven_wheels, driven_thrusters;
   for (const auto* d : sc.nodes_of(config::NodeType::rw_driver)) {
-    driven.insert(static_cast<std::size_t>(d->rw_driver.wheel_index));
+    driven_wheels.insert(static_cast<std::size_t>(d->rw_driver.wheel_index));
+  }
+  for (const auto* d : sc.nodes_of(config::NodeType::thruster_driver)) {
+    for (int i : d->thruster_driver.thruster_indices) driven_thrusters.insert(static_cast<std::size_t>(i));
+  }
+  dynamics::EffectInputs<msg::WheelEffect, msg::kMaxWheels> wheels(driven_wheels);
+  dynamics::EffectInputs<msg::ThrusterEffect, msg::kMaxThrusters> jets(driven_thrusters);
+  // Full-thrust torque of each thruster about the centre of mass (the body is rigid here).
+  std::array<Eigen::Vector3d, msg::kMaxThrusters> jet_torque_B{};
+  for (std::size_t i = 0; i < craft.thrusters.size() && i < msg::kMaxThrusters; ++i) {
+    jet_torque_B[i] = craft.thrusters[i].torque_B_Nm(craft.com_B_m) / craft.thrusters[i].thrust_N;
   }
   const bool lockstep = sc.time.mode == config::TimeMode::lockstep;
 
   dds::Writer<msg::SimClock> clock(*ctx.participant);
   dds::Writer<msg::TruthState> truth(*ctx.participant);
-  dds::Reader<msg::WheelEffect> effects(*ctx.participant);
+  dds::Reader<msg::WheelEffect> wheel_effects(*ctx.participant);
+  dds::Reader<msg::ThrusterEffect> jet_effects(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
-  ws.attach(effects);
+  ws.attach(wheel_effects);
+  ws.attach(jet_effects);
 
   // Start barrier: every other node must be up before tick 0.
   std::vector<std::string> others;
@@ -78,67 +142,51 @@ int run(node::NodeContext& ctx) {
     return 1;
   }
   ctx.health->publish(msg::NodeState::active, 0, "integrating");
-  spdlog::info("plant running: {} ticks of {} ms, {} physics steps per tick, {} mode", sc.ticks,
-               static_cast<double>(sc.time.control_period_ns) / 1e6, sc.time.steps_per_tick,
-               lockstep ? "lockstep" : "realtime");
+  spdlog::info("plant running: {} ticks of {} ms, {} physics steps per tick, {} mode, {} wheels "
+               "and {} thrusters driven by devices",
+               sc.ticks, static_cast<double>(sc.time.control_period_ns) / 1e6,
+               sc.time.steps_per_tick, lockstep ? "lockstep" : "realtime", driven_wheels.size(),
+               driven_thrusters.size());
 
   const double dt = static_cast<double>(sc.time.physics_step_ns) * 1e-9;
-  const Eigen::Vector3d H0 = dynamics::momentum_N(model, state);
-  const double H0n = H0.norm();
-  const double rate0 = state.omega_BN_B.norm();
-  const Eigen::Vector3d body0_N = state.q_BN * dynamics::body_momentum_B(model, state);
-  double max_drift = 0.0;
-
-  dynamics::GyrostatInput input;
-  std::array<uint64_t, msg::kMaxWheels> effect_tick{};
-  std::array<bool, msg::kMaxWheels> have_effect{};
-  uint64_t stale_effects = 0, late_ticks = 0;
+  dynamics::RunMetrics metrics(sc.target_q_BN);
+  metrics.start(sample_of(model, state, 0.0));
+  TruthCsv csv(ctx.opts.out, model.wheel_count);
+  csv.row(sample_of(model, state, 0.0), make_truth(model, state, 0, 0), 0.0,
+          metrics.attitude_error_deg(state.q_BN));
+  uint64_t late_ticks = 0;
   const int64_t wall0 = node::monotonic_ns();
   const double wall_period = static_cast<double>(sc.time.control_period_ns) / sc.time.time_scale;
 
   auto take_effects = [&](uint64_t tick) {
-    msg::WheelEffect e{};
-    while (effects.take(e)) {
-      const std::size_t w = e.wheel;
-      if (w >= model.wheel_count || !driven.count(w)) {
-        ctx.health->count_warning();
-        continue;
-      }
-      if (lockstep && e.tick != tick) {
-        ++stale_effects;  // an effect for another tick: never applied to this one
-        continue;
-      }
-      input.wheel_torque_Nm[w] = std::isfinite(e.torque_Nm) ? e.torque_Nm : 0.0;
-      effect_tick[w] = e.tick;
-      have_effect[w] = true;
+    msg::WheelEffect w{};
+    while (wheel_effects.take(w)) {
+      if (!wheels.offer(w.wheel, w.tick, w, lockstep, tick)) ctx.health->count_warning();
+    }
+    msg::ThrusterEffect j{};
+    while (jet_effects.take(j)) {
+      if (!jets.offer(j.thruster, j.tick, j, lockstep, tick)) ctx.health->count_warning();
     }
   };
-  auto all_effects = [&](uint64_t tick) {
-    for (std::size_t w : driven) {
-      if (!have_effect[w] || effect_tick[w] != tick) return false;
-    }
-    return true;
-  };
+  msg::TruthState t_now = make_truth(model, state, 0, 0);
 
   for (uint64_t k = 0;; ++k) {
     const int64_t t_ns = static_cast<int64_t>(k) * sc.time.control_period_ns;
     const bool end = k == sc.ticks;
-    if (!clock.write({t_ns, k, end}) || !truth.write(make_truth(model, state, k, t_ns))) {
-      ctx.health->count_error();
-    }
+    t_now = make_truth(model, state, k, t_ns);
+    if (!clock.write({t_ns, k, end}) || !truth.write(t_now)) ctx.health->count_error();
     if (end || node::stop_requested()) break;
 
     if (lockstep) {
       const int64_t give_up = node::monotonic_ns() + 10'000'000'000;
       take_effects(k);
-      while (!all_effects(k)) {
+      while (!wheels.complete(k) || !jets.complete(k)) {
         if (node::stop_requested()) return 0;
         if (node::monotonic_ns() > give_up) {
-          std::string list;
-          for (std::size_t w : driven) {
-            if (!have_effect[w] || effect_tick[w] != k) list += (list.empty() ? "" : ", ") + sc.spacecraft.wheels[w].name;
-          }
-          spdlog::error("lockstep stalled at tick {}: no WheelEffect for wheel(s) {} after 10 s", k, list);
+          spdlog::error("lockstep stalled at tick {} after 10 s: no effect from wheel(s) [{}], "
+                        "thruster(s) [{}]", k,
+                        wheels.missing(k, [&](std::size_t i) { return craft.wheels[i].name; }),
+                        jets.missing(k, [&](std::size_t i) { return craft.thrusters[i].name; }));
           return 1;
         }
         (void)ws.wait(std::chrono::milliseconds(50));
@@ -150,35 +198,51 @@ int run(node::NodeContext& ctx) {
       sleep_until(deadline);
       take_effects(k);
     }
-    for (int j = 0; j < sc.time.steps_per_tick; ++j) dynamics::step(model, state, input, dt);
-    max_drift = std::max(max_drift, (dynamics::momentum_N(model, state) - H0).norm() / H0n);
+
+    dynamics::GyrostatInput input;
+    for (std::size_t w : driven_wheels) {
+      const double tau = wheels.has(w) ? wheels.value(w).torque_Nm : 0.0;
+      input.wheel_torque_Nm[w] = std::isfinite(tau) ? tau : 0.0;
+    }
+    Eigen::Vector3d ext_impulse_N = Eigen::Vector3d::Zero();
+    double jet_impulse = 0.0;
+    for (int j = 0; j < sc.time.steps_per_tick; ++j) {
+      // Each valve is open from the start of the tick for its on-time: in a physics step the
+      // jet acts for the fraction of the step that overlaps its opening.
+      const double t0 = dt * j;
+      input.tau_ext_B.setZero();
+      for (std::size_t i : driven_thrusters) {
+        if (!jets.has(i)) continue;
+        const auto& e = jets.value(i);
+        const double on = std::isfinite(e.on_time_s) ? e.on_time_s : 0.0;
+        const double frac = std::clamp((on - t0) / dt, 0.0, 1.0);
+        if (frac <= 0.0) continue;
+        const Eigen::Vector3d tau = jet_torque_B[i] * (std::isfinite(e.thrust_N) ? e.thrust_N : 0.0);
+        input.tau_ext_B += frac * tau;
+        jet_impulse += frac * dt * tau.norm();
+      }
+      const Eigen::Quaterniond q0 = state.q_BN;
+      dynamics::step(model, state, input, dt);
+      if (input.tau_ext_B.squaredNorm() > 0.0) {
+        // External impulse in N over the step, attitude taken at the step's midpoint.
+        ext_impulse_N += q0.slerp(0.5, state.q_BN) * input.tau_ext_B * dt;
+      }
+    }
+    auto x = sample_of(model, state, static_cast<double>(t_ns + sc.time.control_period_ns) * 1e-9);
+    x.ext_impulse_N = ext_impulse_N;
+    x.jet_impulse_Nms = jet_impulse;
+    metrics.observe(x);
+    csv.row(x, make_truth(model, state, k + 1, 0), metrics.jet_impulse_Nms(), metrics.attitude_error_deg(state.q_BN));
   }
 
   const double wall_s = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
-  const double rate1 = state.omega_BN_B.norm();
-  const Eigen::Vector3d body1_N = state.q_BN * dynamics::body_momentum_B(model, state);
-  const Eigen::Vector3d wheels0_N = H0 - body0_N;
-  const Eigen::Vector3d wheels1_N = dynamics::momentum_N(model, state) - body1_N;
-  const Eigen::Vector3d d_body = body1_N - body0_N, d_wheels = wheels1_N - wheels0_N;
-
-  auto& m = ctx.metrics;
-  m.metric("initial_rate_rad_s", rate0);
-  m.metric("final_rate_rad_s", rate1);
-  m.metric("rate_reduction", rate1 > 0.0 ? rate0 / rate1 : std::numeric_limits<double>::max());
-  m.metric("momentum_drift_rel", max_drift);
-  m.metric("total_momentum_Nms", H0n);
-  m.metric("body_momentum_lost_Nms", body0_N.norm() - body1_N.norm());
-  m.metric("wheel_momentum_gained_Nms", wheels1_N.norm() - wheels0_N.norm());
-  m.metric("momentum_transfer_error_rel",
-           d_body.norm() > 0.0 ? (d_body + d_wheels).norm() / d_body.norm() : 0.0);
-  m.metric("sim_time_s", static_cast<double>(sc.duration_ns) * 1e-9);
-  m.metric("realtime_factor", wall_s > 0.0 ? static_cast<double>(sc.duration_ns) * 1e-9 / wall_s : 0.0);
-  m.counter("ticks", static_cast<double>(sc.ticks));
-  m.counter("wall_time_s", wall_s);
-  m.counter("stale_effects", static_cast<double>(stale_effects));
-  m.counter("late_ticks", static_cast<double>(late_ticks));
-  spdlog::info("done: rate {:.3e} -> {:.3e} rad/s, momentum drift {:.2e}, {:.1f} s wall", rate0,
-               rate1, max_drift, wall_s);
+  metrics.write(ctx.metrics, wall_s);
+  ctx.metrics.counter("ticks", static_cast<double>(sc.ticks));
+  ctx.metrics.counter("wall_time_s", wall_s);
+  ctx.metrics.counter("stale_effects", static_cast<double>(wheels.stale() + jets.stale()));
+  ctx.metrics.counter("unknown_effects", static_cast<double>(wheels.unknown() + jets.unknown()));
+  ctx.metrics.counter("late_ticks", static_cast<double>(late_ticks));
+  spdlog::info("done: rate {:.3e} rad/s at the end, {:.1f} s wall", state.omega_BN_B.norm(), wall_s);
   return 0;
 }
 

@@ -10,10 +10,12 @@ add_library(hil_launcher STATIC run_scenario.cpp)
 add_library(hil::launcher ALIAS hil_launcher)
 target_link_libraries(hil_launcher PUBLIC hil::supervisor hil::config hil::bus_can hil::bus_dds
   nlohmann_json::nlohmann_json spdlog::spdlog)
+target_compile_definitions(hil_launcher PRIVATE HIL_SOURCE_DIR="${HIL_SOURCE_DIR}")
 hil_set_warnings(hil_launcher)
 
 add_executable(hil main.cpp)
 target_link_libraries(hil PRIVATE hil::launcher CLI11::CLI11)
 hil_set_warnings(hil)
 # `hil run` finds the node executables beside itself.
-add_dependencies(hil hil-dynamics hil-sensors hil-adcs hil-can-gateway hil-rw-driver hil-canbus)
+add_dependencies(hil hil-dynamics hil-sensors hil-adcs hil-can-gateway hil-rw-driver
+  hil-thruster-driver hil-canbus)

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   cmd_run->add_option("--timeout", run.timeout_s,
                       "Wall-clock limit in seconds (default: 120 + 2 x the scenario's wall duration)");
   cmd_run->add_flag("!--no-progress", run.progress, "Do not print progress lines");
+  cmd_run->add_flag("!--no-plots", run.plots, "Do not write PNG plots into OUT/plots (needs gnuplot)");
 
   try {
     app.parse(argc, argv);

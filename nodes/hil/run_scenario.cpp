@@ -9,6 +9,8 @@
 #include <fstream>
 #include <map>
 #include <thread>
+#include <algorithm>
+#include <cstdlib>
 
 #include "bus/can/channel.hpp"
 #include "bus/can/sim_bus.hpp"
@@ -48,6 +50,35 @@ nlohmann::json read_json(const std::filesystem::path& f) {
   } catch (const std::exception&) {
     return nullptr;
   }
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Runs scripts/plot-run on the out dir; returns the PNG files made (relative to out). A plot
+// failure is a warning, never a failed run.
+nlohmann::json make_plots(const RunOptions& opts, const std::filesystem::path& out) {
+  nlohmann::json list = nlohmann::json::array();
+  if (!opts.plots) return list;
+  const auto script = std::filesystem::path(HIL_SOURCE_DIR) / "scripts" / "plot-run";
+  if (access(script.c_str(), X_OK) != 0) {
+    spdlog::warn("no plots: {} not found", script.string());
+    return list;
+  }
+  const std::string cmd = shell_quote(script.string()) + " " + shell_quote(out.string()) + " > " +
+                          shell_quote((out / "logs" / "plots.log").string()) + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    spdlog::warn("plotting failed: see {}", (out / "logs" / "plots.log").string());
+  }
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(out / "plots", ec)) {
+    if (e.path().extension() == ".png") list.push_back(("plots" / e.path().filename()).string());
+  }
+  std::sort(list.begin(), list.end());
+  return list;
 }
 
 }  // namespace
@@ -124,7 +155,8 @@ int run_scenario(const RunOptions& opts) {
   // Devices first, the clock master last (it waits for the others anyway).
   auto order = [](config::NodeType t) {
     switch (t) {
-      case config::NodeType::rw_driver: return 0;
+      case config::NodeType::rw_driver:
+      case config::NodeType::thruster_driver: return 0;
       case config::NodeType::can_gateway: return 1;
       case config::NodeType::adcs: return 2;
       case config::NodeType::sensors: return 3;
@@ -346,6 +378,7 @@ int run_scenario(const RunOptions& opts) {
                          {"dds_domain", opts.domain},
                          {"time_mode", sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
   if (!failure.empty()) summary["failure"] = failure;
+  summary["plots"] = make_plots(opts, out);
   {
     std::ofstream f(out / "summary.json");
     f << summary.dump(2) << "\n";

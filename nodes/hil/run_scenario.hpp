@@ -22,6 +22,7 @@ struct RunOptions {
   std::string log_level;              ///< passed to every node
   double timeout_s = 0.0;             ///< wall-clock limit; 0 = derived from the scenario
   bool progress = true;               ///< progress lines on stderr
+  bool plots = true;                  ///< PNG plots into OUT/plots after the run
   std::filesystem::path bin_dir;      ///< where the node executables are; empty = beside hil
 };
 

@@ -125,6 +125,17 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
   }
   EXPECT_NE(text.find("PASSED"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(out / "logs" / "dynamics.log"));
+  // Plots from the run's time series, listed in the summary.
+  ASSERT_TRUE(s.contains("plots"));
+  EXPECT_GE(s["plots"].size(), 2u) << s["plots"].dump();
+  for (const auto& p : s["plots"]) {
+    EXPECT_GT(std::filesystem::file_size(out / p.get<std::string>()), 1000u) << p;
+  }
+  // truth.csv: a header and one row per tick plus the initial state.
+  std::ifstream csv(out / "truth.csv");
+  std::size_t lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 1u + 301u);
 }
 
 TEST(HilRun, CrashedNodeFailsTheRunWithItsName) {

@@ -47,6 +47,11 @@ void fill(msg::TruthState& m) {
     m.wheel_speed_rad_s[i] = 100.0 * static_cast<double>(i) + 0.25;
     m.wheel_h_Nms[i] = -0.01 * static_cast<double>(i);
   }
+  m.joint_count = 4;
+  for (std::size_t i = 0; i < msg::kMaxJoints; ++i) {
+    m.joint_angle_rad[i] = 0.3 * static_cast<double>(i) - 1.0;
+    m.joint_rate_rad_s[i] = 0.002 * static_cast<double>(i);
+  }
 }
 void expect_same(const msg::TruthState& a, const msg::TruthState& b) {
   EXPECT_EQ(a.t_ns, b.t_ns);
@@ -57,6 +62,9 @@ void expect_same(const msg::TruthState& a, const msg::TruthState& b) {
   EXPECT_EQ(a.wheel_count, b.wheel_count);
   EXPECT_EQ(a.wheel_speed_rad_s, b.wheel_speed_rad_s);
   EXPECT_EQ(a.wheel_h_Nms, b.wheel_h_Nms);
+  EXPECT_EQ(a.joint_count, b.joint_count);
+  EXPECT_EQ(a.joint_angle_rad, b.joint_angle_rad);
+  EXPECT_EQ(a.joint_rate_rad_s, b.joint_rate_rad_s);
 }
 
 void fill(msg::GyroSample& m) {
@@ -133,6 +141,60 @@ void expect_same(const msg::NodeHealth& a, const msg::NodeHealth& b) {
   EXPECT_EQ(msg::get_text(a.message), msg::get_text(b.message));
 }
 
+// Types added with the thruster, gimbal and star-tracker topics compare with the defaulted ==.
+void fill(msg::AttitudeSample& m) {
+  m.t_ns = 21;
+  m.tick = 22;
+  m.q_BN = {0.1, 0.2, 0.3, 0.927};
+  m.valid = true;
+}
+void fill(msg::EncoderSample& m) {
+  m.t_ns = 23;
+  m.tick = 24;
+  m.count = 4;
+  for (std::size_t i = 0; i < msg::kMaxJoints; ++i) {
+    m.angle_rad[i] = 0.1 * static_cast<double>(i) - 0.3;
+    m.rate_rad_s[i] = -0.01 * static_cast<double>(i);
+  }
+  m.valid = true;
+}
+void fill(msg::ThrusterCommand& m) {
+  m.t_ns = 25;
+  m.tick = 26;
+  m.count = 6;
+  for (std::size_t i = 0; i < msg::kMaxThrusters; ++i) m.on_time_s[i] = 0.01 * static_cast<double>(i);
+}
+void fill(msg::ThrusterEffect& m) {
+  m.thruster = 5;
+  m.t_ns = 27;
+  m.tick = 28;
+  m.on_time_s = 0.042;
+  m.thrust_N = 1.5;
+}
+void fill(msg::ThrusterTelemetry& m) {
+  m.thruster = 2;
+  m.t_ns = 29;
+  m.tick = 30;
+  m.on_time_s = 0.02;
+  m.cycles = 123456;
+}
+void fill(msg::GimbalCommand& m) {
+  m.t_ns = 31;
+  m.tick = 32;
+  m.count = 4;
+  for (std::size_t i = 0; i < msg::kMaxJoints; ++i) m.torque_Nm[i] = 0.5 - 0.1 * static_cast<double>(i);
+}
+void fill(msg::GimbalEffect& m) {
+  m.joint = 3;
+  m.t_ns = 33;
+  m.tick = 34;
+  m.torque_Nm = -0.25;
+}
+template <class Msg>
+void expect_same(const Msg& a, const Msg& b) {
+  EXPECT_TRUE(a == b);
+}
+
 /// Sends `in` from one participant to another on the same domain and returns what arrived.
 template <class Msg>
 Msg send_and_receive(const Msg& in, const std::string& topic) {
@@ -157,7 +219,9 @@ class DdsRoundTrip : public ::testing::Test {};
 
 using AllMessages =
     ::testing::Types<msg::SimClock, msg::TruthState, msg::GyroSample, msg::WheelCommand,
-                     msg::WheelTelemetry, msg::WheelEffect, msg::NodeHealth>;
+                     msg::WheelTelemetry, msg::WheelEffect, msg::NodeHealth, msg::AttitudeSample,
+                     msg::EncoderSample, msg::ThrusterCommand, msg::ThrusterEffect,
+                     msg::ThrusterTelemetry, msg::GimbalCommand, msg::GimbalEffect>;
 TYPED_TEST_SUITE(DdsRoundTrip, AllMessages);
 
 TYPED_TEST(DdsRoundTrip, AllFieldsSurvive) {
