@@ -1,10 +1,10 @@
-// hil-adcs: the flight software. Reads the gyro, runs the configured control law, commands the
-// wheels. One command per gyro sample, stamped with the sample's tick.
+// hil-adcs: the flight software. Gathers the measurements of each control tick (gyro and star
+// tracker of tick k, the wheel speeds the wheels last reported over CAN, gimbal encoders), runs
+// the scenario's control law once per tick and commands every actuator of the spacecraft for
+// that tick. In lockstep it waits (bounded) until everything the law needs for tick k is in.
 #include <spdlog/spdlog.h>
 
-#include <vector>
-
-#include "nodes/adcs/damping_law.hpp"
+#include "nodes/adcs/law_factory.hpp"
 #include "nodes/common/node_runtime.hpp"
 
 using namespace hil;
@@ -13,41 +13,148 @@ namespace {
 
 int run(node::NodeContext& ctx) {
   const auto& sc = ctx.scenario.spacecraft;
-  std::vector<adcs::DampingWheel> wheels;
-  for (std::size_t i = 0; i < sc.wheels.size(); ++i) {
-    wheels.push_back({sc.wheels[i].axis_B, ctx.entry->adcs.damping_gain[i], sc.wheels[i].max_torque_Nm});
+  const bool lockstep = ctx.scenario.time.mode == config::TimeMode::lockstep;
+  auto law = adcs::make_law(ctx.scenario, *ctx.entry);
+  const adcs::LawNeeds needs = law->needs();
+  const std::size_t n_wheels = sc.wheels.size();
+  const std::size_t n_jets = std::min(sc.thrusters.size(), msg::kMaxThrusters);
+  const std::size_t n_joints = std::min(sc.joint_count(), msg::kMaxJoints);
+  // Wheels that report over CAN (a wheel without a device never reports a speed).
+  std::vector<std::size_t> reporting;
+  for (const auto* d : ctx.scenario.nodes_of(config::NodeType::rw_driver)) {
+    reporting.push_back(static_cast<std::size_t>(d->rw_driver.wheel_index));
   }
+
   dds::Reader<msg::GyroSample> gyro(*ctx.participant);
-  dds::Writer<msg::WheelCommand> cmd_writer(*ctx.participant);
+  dds::Reader<msg::AttitudeSample> attitude(*ctx.participant);
+  dds::Reader<msg::EncoderSample> encoders(*ctx.participant);
+  dds::Reader<msg::WheelTelemetry> wheel_tm(*ctx.participant);
+  dds::Writer<msg::WheelCommand> wheel_cmd(*ctx.participant);
+  dds::Writer<msg::ThrusterCommand> jet_cmd(*ctx.participant);
+  dds::Writer<msg::GimbalCommand> gimbal_cmd(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(gyro);
+  ws.attach(attitude);
+  ws.attach(encoders);
+  ws.attach(wheel_tm);
   ctx.health->publish(msg::NodeState::active, 0, "law " + ctx.entry->adcs.law);
-  spdlog::info("flight software active: law {}, {} wheels", ctx.entry->adcs.law, wheels.size());
+  spdlog::info("flight software active: law {}, {} wheels, {} thrusters, {} joints",
+               ctx.entry->adcs.law, n_wheels, n_jets, n_joints);
 
-  uint64_t commands = 0, invalid = 0;
-  msg::GyroSample g{};
-  std::array<double, msg::kMaxWheels> torque{};
-  while (!node::stop_requested()) {
-    (void)ws.wait(std::chrono::milliseconds(100));
-    while (gyro.take(g)) {
-      msg::WheelCommand c{};
-      c.t_ns = g.t_ns;
-      c.tick = g.tick;
-      c.count = static_cast<uint8_t>(wheels.size());
-      if (g.valid) {
-        adcs::two_wheel_damping(Eigen::Map<const Eigen::Vector3d>(g.omega_BN_B.data()), wheels,
-                                std::span<double>(torque.data(), wheels.size()));
-      } else {
-        ++invalid;  // no rate: command zero torque rather than act on garbage
-        torque.fill(0.0);
-      }
-      for (std::size_t i = 0; i < wheels.size(); ++i) c.torque_Nm[i] = torque[i];
-      if (!cmd_writer.write(c)) ctx.health->count_error();
-      ++commands;
+  msg::AttitudeSample att{};
+  bool have_att = false;
+  msg::EncoderSample enc{};
+  bool have_enc = false;
+  std::array<double, msg::kMaxWheels> speed{};
+  std::array<int64_t, msg::kMaxWheels> speed_tick{};
+  speed_tick.fill(-1);
+  std::optional<msg::GyroSample> pending;
+  uint64_t commands = 0, invalid = 0, waits_timed_out = 0;
+  int64_t wait_since = 0;
+  std::string last_mode;
+
+  auto drain = [&] {
+    msg::AttitudeSample a{};
+    while (attitude.take(a)) {
+      att = a;
+      have_att = true;
     }
+    msg::EncoderSample e{};
+    while (encoders.take(e)) {
+      enc = e;
+      have_enc = true;
+    }
+    msg::WheelTelemetry w{};
+    while (wheel_tm.take(w)) {
+      if (w.wheel < msg::kMaxWheels) {
+        speed[w.wheel] = w.speed_rad_s;
+        speed_tick[w.wheel] = static_cast<int64_t>(w.tick);
+      }
+    }
+    msg::GyroSample g{};
+    while (gyro.take(g)) {
+      if (pending && lockstep) {
+        spdlog::error("gyro sample of tick {} arrived before tick {} was served", g.tick, pending->tick);
+        ctx.health->count_error();
+      }
+      pending = g;
+      wait_since = node::monotonic_ns();
+    }
+  };
+  // Everything tick k needs: attitude and encoders of tick k, wheel speeds of tick k-1 (the
+  // wheels answer SYNC k-1 with the speed they had then).
+  auto ready = [&](uint64_t k) {
+    if (needs.attitude && !(have_att && att.tick == k)) return false;
+    if (needs.joints && !(have_enc && enc.tick == k)) return false;
+    if (needs.wheel_speeds && k > 0) {
+      for (std::size_t w : reporting) {
+        if (speed_tick[w] < static_cast<int64_t>(k) - 1) return false;
+      }
+    }
+    return true;
+  };
+
+  while (!node::stop_requested()) {
+    (void)ws.wait(std::chrono::milliseconds(lockstep ? 50 : 100));
+    drain();
+    if (!pending) continue;
+    const uint64_t k = pending->tick;
+    if (lockstep && !ready(k)) {
+      if (node::monotonic_ns() - wait_since < 5'000'000'000) continue;
+      ++waits_timed_out;
+      spdlog::warn("tick {}: measurements incomplete after 5 s; running with what there is", k);
+    }
+    adcs::AdcsInput in;
+    in.t_ns = pending->t_ns;
+    in.tick = k;
+    in.omega_BN_B = Eigen::Map<const Eigen::Vector3d>(pending->omega_BN_B.data());
+    in.omega_valid = pending->valid;
+    if (!pending->valid) ++invalid;
+    in.q_BN = Eigen::Quaterniond(att.q_BN[0], att.q_BN[1], att.q_BN[2], att.q_BN[3]);
+    in.q_valid = have_att && att.valid;
+    in.wheel_speed_rad_s = speed;
+    in.wheel_speed_valid = !reporting.empty();
+    for (std::size_t w : reporting) in.wheel_speed_valid = in.wheel_speed_valid && speed_tick[w] >= 0;
+    in.joint_angle_rad = enc.angle_rad;
+    in.joint_rate_rad_s = enc.rate_rad_s;
+    in.joints_valid = have_enc && enc.valid;
+    pending.reset();
+
+    adcs::AdcsOutput out{};
+    law->step(in, out);
+    if (const std::string_view m = law->mode(); m != last_mode) {
+      spdlog::info("t = {:.1f} s: mode {}", static_cast<double>(in.t_ns) * 1e-9, m);
+      last_mode = m;
+    }
+    if (n_wheels > 0) {
+      msg::WheelCommand c{};
+      c.t_ns = in.t_ns;
+      c.tick = k;
+      c.count = static_cast<uint8_t>(n_wheels);
+      for (std::size_t i = 0; i < n_wheels; ++i) c.torque_Nm[i] = out.wheel_torque_Nm[i];
+      if (!wheel_cmd.write(c)) ctx.health->count_error();
+    }
+    if (n_jets > 0) {
+      msg::ThrusterCommand c{};
+      c.t_ns = in.t_ns;
+      c.tick = k;
+      c.count = static_cast<uint8_t>(n_jets);
+      for (std::size_t i = 0; i < n_jets; ++i) c.on_time_s[i] = out.jet_on_time_s[i];
+      if (!jet_cmd.write(c)) ctx.health->count_error();
+    }
+    if (n_joints > 0) {
+      msg::GimbalCommand c{};
+      c.t_ns = in.t_ns;
+      c.tick = k;
+      c.count = static_cast<uint8_t>(n_joints);
+      for (std::size_t i = 0; i < n_joints; ++i) c.torque_Nm[i] = out.joint_torque_Nm[i];
+      if (!gimbal_cmd.write(c)) ctx.health->count_error();
+    }
+    ++commands;
   }
   ctx.metrics.counter("commands", static_cast<double>(commands));
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
+  ctx.metrics.counter("incomplete_ticks", static_cast<double>(waits_timed_out));
   return 0;
 }
 

@@ -4,6 +4,9 @@
 #include <spdlog/cfg/env.h>
 #include <spdlog/spdlog.h>
 
+#include <iostream>
+
+#include "nodes/hil/compare.hpp"
 #include "nodes/hil/run_scenario.hpp"
 
 int main(int argc, char** argv) {
@@ -35,6 +38,17 @@ int main(int argc, char** argv) {
   cmd_run->add_flag("!--no-progress", run.progress, "Do not print progress lines");
   cmd_run->add_flag("!--no-plots", run.plots, "Do not write PNG plots into OUT/plots (needs gnuplot)");
 
+  std::vector<std::filesystem::path> compare_files;
+  std::filesystem::path compare_plot;
+  auto* cmd_compare = app.add_subcommand(
+      "compare", "Print run summaries side by side (criteria, metrics) and the fuel ratio of each "
+                 "run to the first. Exit 0, or 2 for a missing or malformed summary.");
+  cmd_compare->add_option("summaries", compare_files, "summary.json files or run directories")
+      ->required()
+      ->expected(2, 16);
+  cmd_compare->add_option("--plot", compare_plot,
+                          "Also write a PNG of the runs' cumulative jet impulse (needs gnuplot)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -47,5 +61,8 @@ int main(int argc, char** argv) {
   run.log_level = log_level;
 
   if (*cmd_run) return hil::launcher::run_scenario(run);
+  if (*cmd_compare) {
+    return hil::launcher::compare_summaries(compare_files, std::cout, std::cerr, compare_plot);
+  }
   return 2;
 }

@@ -1,5 +1,6 @@
-// hil-sensors: sensor models from truth. Now: a rate gyro (truth rate plus optional seeded
-// white noise), one sample per truth sample, same tick.
+// hil-sensors: sensor models from truth, one sample of each per truth sample (same tick):
+// a rate gyro (truth rate plus optional seeded white noise), a star tracker (truth attitude),
+// and gimbal encoders when the spacecraft has joints.
 #include <spdlog/spdlog.h>
 
 #include <random>
@@ -12,14 +13,19 @@ namespace {
 
 int run(node::NodeContext& ctx) {
   const auto& p = ctx.entry->sensors;
+  const std::size_t joints = ctx.scenario.spacecraft.joint_count();
   dds::Reader<msg::TruthState> truth(*ctx.participant);
   dds::Writer<msg::GyroSample> gyro(*ctx.participant);
+  dds::Writer<msg::AttitudeSample> star_tracker(*ctx.participant);
+  std::unique_ptr<dds::Writer<msg::EncoderSample>> encoders;
+  if (joints > 0) encoders = std::make_unique<dds::Writer<msg::EncoderSample>>(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(truth);
   std::mt19937_64 rng(p.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
-  ctx.health->publish(msg::NodeState::active, 0, "gyro");
-  spdlog::info("sensors active: gyro noise {} rad/s (seed {})", p.gyro_noise_rad_s, p.seed);
+  ctx.health->publish(msg::NodeState::active, 0, joints ? "gyro, star tracker, encoders" : "gyro, star tracker");
+  spdlog::info("sensors active: gyro noise {} rad/s (seed {}), star tracker, {} encoders",
+               p.gyro_noise_rad_s, p.seed, joints);
 
   uint64_t samples = 0;
   msg::TruthState t{};
@@ -33,7 +39,22 @@ int run(node::NodeContext& ctx) {
         g.omega_BN_B[i] = t.omega_BN_B[i] + (p.gyro_noise_rad_s > 0.0 ? p.gyro_noise_rad_s * noise(rng) : 0.0);
       }
       g.valid = true;
-      if (!gyro.write(g)) ctx.health->count_error();
+      msg::AttitudeSample a{};
+      a.t_ns = t.t_ns;
+      a.tick = t.tick;
+      a.q_BN = t.q_BN;
+      a.valid = true;
+      if (!star_tracker.write(a) || !gyro.write(g)) ctx.health->count_error();
+      if (encoders) {
+        msg::EncoderSample e{};
+        e.t_ns = t.t_ns;
+        e.tick = t.tick;
+        e.count = t.joint_count;
+        e.angle_rad = t.joint_angle_rad;
+        e.rate_rad_s = t.joint_rate_rad_s;
+        e.valid = true;
+        if (!encoders->write(e)) ctx.health->count_error();
+      }
       ++samples;
     }
   }

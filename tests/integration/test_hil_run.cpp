@@ -235,3 +235,26 @@ TEST(HilRunCli, HelpAndBadArguments) {
   EXPECT_NE(slurp(dir.path() / "can.txt").find("--can"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "o"));
 }
+
+TEST(HilCompare, SideBySideWithFuelRatio) {
+  TempDir dir;
+  dir.write("a/summary.json", R"({"scenario":"single","passed":true,
+    "criteria":[{"name":"damped","value":3e-5,"limit":4e-5,"passed":true}],
+    "metrics":{"jet_impulse_Nms":1.33,"final_rate_rad_s":3e-5}})");
+  dir.write("b/summary.json", R"({"scenario":"six","passed":false,
+    "criteria":[{"name":"damped","value":5e-5,"limit":4e-5,"passed":false}],
+    "metrics":{"jet_impulse_Nms":1.97}})");
+  auto p = spawn_hil({"compare", (dir.path() / "a").string(), (dir.path() / "b/summary.json").string()},
+                     dir.path() / "out.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(10)), 0);
+  const std::string text = slurp(dir.path() / "out.txt");
+  for (const char* k : {"single", "six", "PASSED", "FAILED", "damped", "jet_impulse_Nms", "1.33", "1.97",
+                        "fuel ratio six / single: 1.481"}) {
+    EXPECT_NE(text.find(k), std::string::npos) << k << "\n" << text;
+  }
+  dir.write("bad/summary.json", "{not json");
+  p = spawn_hil({"compare", (dir.path() / "a").string(), (dir.path() / "bad").string()}, dir.path() / "bad.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(10)), 2);
+  EXPECT_NE(slurp(dir.path() / "bad.txt").find("bad/summary.json: not a summary"), std::string::npos)
+      << slurp(dir.path() / "bad.txt");
+}
