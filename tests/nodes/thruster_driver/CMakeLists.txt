@@ -1,0 +1,4 @@
+add_executable(test_valve_device test_valve_device.cpp)
+target_link_libraries(test_valve_device PRIVATE hil::thruster_driver hil::test_support)
+hil_set_warnings(test_valve_device)
+gtest_discover_tests(test_valve_device PROPERTIES LABELS unit)
