@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "bus/can/channel.hpp"
+#include "bus/devices/gimbal_pdo.hpp"
 #include "bus/devices/reaction_wheel_pdo.hpp"
 #include "bus/devices/thruster_valve_pdo.hpp"
 #include "nodes/common/node_runtime.hpp"
@@ -20,28 +21,34 @@ int run(node::NodeContext& ctx) {
   using config::DeviceKind;
   namespace dv = devices::valve;
   const auto& devices = ctx.entry->gateway.devices;
-  bool have_wheels = false, have_valves = false;
+  bool have_wheels = false, have_valves = false, have_gimbals = false;
   auto can = can::open_channel(ctx.opts.can);
   std::vector<can_filter> filters;
   for (const auto& d : devices) {
     if (d.kind == DeviceKind::reaction_wheel) {
       have_wheels = true;
       filters.push_back({devices::rw::tpdo1_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
-    } else {
+    } else if (d.kind == DeviceKind::thruster_valve) {
       have_valves = true;
       filters.push_back({dv::tpdo_cob_id(d.node_id, 0), CAN_SFF_MASK | CAN_EFF_FLAG});
       filters.push_back({dv::tpdo_cob_id(d.node_id, 1), CAN_SFF_MASK | CAN_EFF_FLAG});
+    } else {
+      have_gimbals = true;
+      filters.push_back({devices::gimbal::tpdo1_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
+      filters.push_back({devices::gimbal::tpdo2_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
     }
   }
   can->set_filters(filters);
 
   dds::Reader<msg::WheelCommand> commands(*ctx.participant);
   dds::Reader<msg::ThrusterCommand> thruster_commands(*ctx.participant);
+  dds::Reader<msg::GimbalCommand> gimbal_commands(*ctx.participant);
   dds::Writer<msg::WheelTelemetry> telemetry(*ctx.participant);
   dds::Writer<msg::ThrusterTelemetry> thruster_telemetry(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(commands);
   ws.attach(thruster_commands);
+  ws.attach(gimbal_commands);
 
   std::atomic<uint64_t> frames_tx{0}, frames_rx{0}, samples_in{0}, samples_out{0};
   std::atomic<uint64_t> rejected{0}, tx_errors{0};
@@ -63,6 +70,19 @@ int run(node::NodeContext& ctx) {
       ++frames_rx;
       bool known = false;
       for (const auto& d : devices) {
+        if (d.kind == DeviceKind::gimbal_motor) {
+          const uint32_t id = rx.frame.can_id & CAN_EFF_MASK;
+          if (id == devices::gimbal::tpdo1_cob_id(d.node_id) ||
+              id == devices::gimbal::tpdo2_cob_id(d.node_id)) {
+            known = true;
+            const bool ok = id == devices::gimbal::tpdo1_cob_id(d.node_id)
+                                ? devices::gimbal::decode_angles(d.node_id, rx.frame).has_value()
+                                : devices::gimbal::decode_applied(d.node_id, rx.frame).has_value();
+            if (!ok && rejected++ < 10) spdlog::warn("malformed gimbal TPDO from node {}", d.node_id);
+            break;
+          }
+          continue;
+        }
         if (d.kind == DeviceKind::thruster_valve) {
           for (int pdo = 0; pdo < 2 && !known; ++pdo) {
             if ((rx.frame.can_id & CAN_EFF_MASK) != dv::tpdo_cob_id(d.node_id, pdo)) continue;
@@ -119,20 +139,37 @@ int run(node::NodeContext& ctx) {
   // A tick goes out on CAN once every command stream the devices need has delivered it.
   msg::WheelCommand wc{};
   msg::ThrusterCommand tc{};
-  bool have_wc = false, have_tc = false;
+  msg::GimbalCommand gc{};
+  bool have_wc = false, have_tc = false, have_gc = false;
   uint64_t dropped_commands = 0;
   auto flush = [&] {
-    if ((have_wheels && !have_wc) || (have_valves && !have_tc)) return;
-    if (have_wheels && have_valves && wc.tick != tc.tick) {
-      // Streams out of step (a sample was lost): keep the newer one, drop the older.
+    if ((have_wheels && !have_wc) || (have_valves && !have_tc) || (have_gimbals && !have_gc)) return;
+    // Streams out of step (a sample was lost): drop the oldest and wait for the others.
+    uint64_t newest = 0;
+    if (have_wheels) newest = std::max(newest, wc.tick);
+    if (have_valves) newest = std::max(newest, tc.tick);
+    if (have_gimbals) newest = std::max(newest, gc.tick);
+    bool in_step = true;
+    if (have_wheels && wc.tick < newest) in_step = have_wc = false;
+    if (have_valves && tc.tick < newest) in_step = have_tc = false;
+    if (have_gimbals && gc.tick < newest) in_step = have_gc = false;
+    if (!in_step) {
       ++dropped_commands;
-      if (wc.tick < tc.tick) have_wc = false; else have_tc = false;
       return;
     }
-    const uint64_t tick = have_wheels ? wc.tick : tc.tick;
+    const uint64_t tick = newest;
     last_tick = tick;
-    last_t_ns = have_wheels ? wc.t_ns : tc.t_ns;
+    last_t_ns = have_wheels ? wc.t_ns : have_valves ? tc.t_ns : gc.t_ns;
     for (const auto& d : devices) {
+      if (d.kind == DeviceKind::gimbal_motor) {
+        devices::gimbal::Pair tau{};
+        for (std::size_t a = 0; a < d.joint_indices.size() && a < 2; ++a) {
+          const auto i = static_cast<std::size_t>(d.joint_indices[a]);
+          tau[a] = i < gc.count ? gc.torque_Nm[i] : 0.0;
+        }
+        send(devices::gimbal::encode_torque_command(d.node_id, tau));
+        continue;
+      }
       if (d.kind == DeviceKind::reaction_wheel) {
         const auto i = static_cast<std::size_t>(d.wheel_index);
         const double tau = i < wc.count ? wc.torque_Nm[i] : 0.0;
@@ -150,7 +187,7 @@ int run(node::NodeContext& ctx) {
       }
     }
     send(devices::rw::encode_sync(devices::rw::sync_counter_for_tick(tick)));
-    have_wc = have_tc = false;
+    have_wc = have_tc = have_gc = false;
   };
   while (!node::stop_requested() && !can_closed) {
     (void)ws.wait(std::chrono::milliseconds(100));
@@ -164,8 +201,13 @@ int run(node::NodeContext& ctx) {
         ++samples_in;
         have_tc = progressed = true;
       }
+      if (!have_gc && gimbal_commands.take(gc)) {
+        ++samples_in;
+        have_gc = progressed = true;
+      }
       if (!have_wheels) have_wc = false;
       if (!have_valves) have_tc = false;
+      if (!have_gimbals) have_gc = false;
       flush();
       if (!progressed) break;
     }

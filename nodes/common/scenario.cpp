@@ -17,6 +17,7 @@ const char* to_string(NodeType t) {
     case NodeType::can_gateway: return "can-gateway";
     case NodeType::rw_driver: return "rw-driver";
     case NodeType::thruster_driver: return "thruster-driver";
+    case NodeType::gimbal_driver: return "gimbal-driver";
   }
   return "?";
 }
@@ -29,6 +30,7 @@ const char* executable_name(NodeType t) {
     case NodeType::can_gateway: return "hil-can-gateway";
     case NodeType::rw_driver: return "hil-rw-driver";
     case NodeType::thruster_driver: return "hil-thruster-driver";
+    case NodeType::gimbal_driver: return "hil-gimbal-driver";
   }
   return "?";
 }
@@ -83,12 +85,14 @@ NodeType parse_node_type(const YamlReader& v) {
   static const std::map<std::string, NodeType> kTypes = {
       {"dynamics", NodeType::dynamics},       {"sensors", NodeType::sensors},
       {"adcs", NodeType::adcs},               {"can-gateway", NodeType::can_gateway},
-      {"rw-driver", NodeType::rw_driver},     {"thruster-driver", NodeType::thruster_driver}};
+      {"rw-driver", NodeType::rw_driver},     {"thruster-driver", NodeType::thruster_driver},
+      {"gimbal-driver", NodeType::gimbal_driver}};
   const std::string s = v.as_string();
   auto it = kTypes.find(s);
   if (it == kTypes.end()) {
     throw v.error("unknown node type '" + s +
-                  "' (known: dynamics, sensors, adcs, can-gateway, rw-driver, thruster-driver)");
+                  "' (known: dynamics, sensors, adcs, can-gateway, rw-driver, thruster-driver, "
+                  "gimbal-driver)");
   }
   return it->second;
 }
@@ -143,6 +147,28 @@ std::vector<int> parse_thrusters(const YamlReader& v, const SpacecraftModel& sc,
   return idx;
 }
 
+std::vector<int> parse_joints(const YamlReader& v, const SpacecraftModel& sc,
+                              std::vector<std::string>& names) {
+  std::vector<int> idx;
+  const auto list = v.elements();
+  if (list.empty() || list.size() > 2) throw v.error("a gimbal motor drives 1 or 2 joints");
+  for (const auto& e : list) {
+    const std::string j = e.as_string();
+    const int found = sc.joint_index(j);
+    if (found < 0) throw e.error("no joint '" + j + "' in spacecraft '" + sc.name + "'");
+    if (static_cast<std::size_t>(found) >= msg::kMaxJoints) {
+      throw e.error("joint '" + j + "' is beyond the " + std::to_string(msg::kMaxJoints) +
+                    " joints the bus carries");
+    }
+    for (int i : idx) {
+      if (i == found) throw e.error("joint '" + j + "' listed twice");
+    }
+    idx.push_back(found);
+    names.push_back(j);
+  }
+  return idx;
+}
+
 void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& sc) {
   const auto params = entry.find("params");
   switch (n.type) {
@@ -165,12 +191,16 @@ void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& 
       params->check_keys({"devices"});
       std::set<int> ids;
       for (const auto& d : params->at("devices").elements()) {
-        d.check_keys({"wheel", "thrusters", "node_id"});
+        d.check_keys({"wheel", "thrusters", "joints", "node_id"});
         GatewayDevice g;
-        if (d.has("wheel") == d.has("thrusters")) {
-          throw d.error("a device has either 'wheel' (reaction wheel) or 'thrusters' (valve device)");
+        if (int(d.has("wheel")) + int(d.has("thrusters")) + int(d.has("joints")) != 1) {
+          throw d.error("a device has exactly one of 'wheel' (reaction wheel), 'thrusters' "
+                        "(valve device) or 'joints' (gimbal motor)");
         }
-        if (d.has("wheel")) {
+        if (d.has("joints")) {
+          g.kind = DeviceKind::gimbal_motor;
+          g.joint_indices = parse_joints(d.at("joints"), sc, g.joints);
+        } else if (d.has("wheel")) {
           g.wheel = d.get_string("wheel");
           g.wheel_index = parse_wheel(d.at("wheel"), sc);
         } else {
@@ -198,6 +228,12 @@ void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& 
       n.thruster_driver.thruster_indices =
           parse_thrusters(params->at("thrusters"), sc, n.thruster_driver.thrusters);
       n.thruster_driver.node_id = parse_node_id(params->at("node_id"));
+      break;
+    case NodeType::gimbal_driver:
+      if (!params) throw entry.error("gimbal-driver needs params.joints and params.node_id");
+      params->check_keys({"joints", "node_id"});
+      n.gimbal_driver.joint_indices = parse_joints(params->at("joints"), sc, n.gimbal_driver.joints);
+      n.gimbal_driver.node_id = parse_node_id(params->at("node_id"));
       break;
   }
 }
@@ -337,6 +373,30 @@ Scenario load_scenario(const std::filesystem::path& file) {
   std::set<int> driver_ids;
   std::set<int> driver_thrusters;
   const auto gateways = s.nodes_of(NodeType::can_gateway);
+  std::set<int> driver_joints;
+  for (const NodeEntry* d : s.nodes_of(NodeType::gimbal_driver)) {
+    const auto& p = d->gimbal_driver;
+    for (std::size_t i = 0; i < p.joint_indices.size(); ++i) {
+      if (!driver_joints.insert(p.joint_indices[i]).second) {
+        throw nodes_key.error("two gimbal-driver nodes drive joint '" + p.joints[i] + "'");
+      }
+    }
+    if (!driver_ids.insert(p.node_id).second) {
+      throw nodes_key.error("two devices use CAN node id " + std::to_string(p.node_id));
+    }
+    if (gateways.empty()) {
+      throw nodes_key.error("gimbal-driver '" + d->name + "' needs a can-gateway node to command it");
+    }
+    bool mapped = false;
+    for (const auto& g : gateways.front()->gateway.devices) {
+      mapped |= (g.kind == DeviceKind::gimbal_motor && g.node_id == p.node_id &&
+                 g.joint_indices == p.joint_indices);
+    }
+    if (!mapped) {
+      throw nodes_key.error("gimbal-driver '" + d->name + "' (node id " + std::to_string(p.node_id) +
+                            ") is not in the can-gateway's devices with the same joints");
+    }
+  }
   for (const NodeEntry* d : s.nodes_of(NodeType::thruster_driver)) {
     const auto& p = d->thruster_driver;
     for (std::size_t i = 0; i < p.thruster_indices.size(); ++i) {

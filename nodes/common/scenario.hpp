@@ -40,7 +40,7 @@ struct InitialState {
 };
 
 /// Node types the launcher knows how to start.
-enum class NodeType { dynamics, sensors, adcs, can_gateway, rw_driver, thruster_driver };
+enum class NodeType { dynamics, sensors, adcs, can_gateway, rw_driver, thruster_driver, gimbal_driver };
 [[nodiscard]] const char* to_string(NodeType t);
 /// Executable name of a node type, found beside the launcher ("hil-dynamics", ...).
 [[nodiscard]] const char* executable_name(NodeType t);
@@ -55,16 +55,19 @@ struct AdcsParams {
   std::vector<double> damping_gain;  ///< [N m s/rad] d_i of eq. (16), one per wheel, > 0
 };
 
-enum class DeviceKind { reaction_wheel, thruster_valve };
+enum class DeviceKind { reaction_wheel, thruster_valve, gimbal_motor };
 
-/// One CAN device the gateway commands: a reaction wheel (`wheel: NAME`) or a thruster-valve
-/// device driving several thrusters (`thrusters: [NAME, ...]`, valve i = i-th name).
+/// One CAN device the gateway commands: a reaction wheel (`wheel: NAME`), a thruster-valve
+/// device driving several thrusters (`thrusters: [NAME, ...]`, valve i = i-th name), or a
+/// gimbal motor of one or two axes (`joints: [NAME, ...]`, axis i = i-th name).
 struct GatewayDevice {
   DeviceKind kind = DeviceKind::reaction_wheel;
   std::string wheel;   ///< wheel name in the spacecraft model (reaction_wheel)
   int wheel_index = -1;
   std::vector<std::string> thrusters;  ///< thruster names (thruster_valve), at most 8
   std::vector<int> thruster_indices;
+  std::vector<std::string> joints;  ///< joint names (gimbal_motor), 1 or 2
+  std::vector<int> joint_indices;
   uint8_t node_id = 0;  ///< CAN node id, 1..127
 };
 struct GatewayParams {
@@ -83,6 +86,12 @@ struct ThrusterDriverParams {
   uint8_t node_id = 0;
 };
 
+struct GimbalDriverParams {
+  std::vector<std::string> joints;  ///< axis i drives the i-th joint, 1 or 2
+  std::vector<int> joint_indices;
+  uint8_t node_id = 0;
+};
+
 struct NodeEntry {
   std::string name;  ///< unique instance name: [a-z0-9_-], at most 31 characters
   NodeType type = NodeType::dynamics;
@@ -91,6 +100,7 @@ struct NodeEntry {
   GatewayParams gateway;
   RwDriverParams rw_driver;
   ThrusterDriverParams thruster_driver;
+  GimbalDriverParams gimbal_driver;
 };
 
 enum class CompareOp { le, lt, ge, gt };

@@ -18,4 +18,4 @@ target_link_libraries(hil PRIVATE hil::launcher CLI11::CLI11)
 hil_set_warnings(hil)
 # `hil run` finds the node executables beside itself.
 add_dependencies(hil hil-dynamics hil-sensors hil-adcs hil-can-gateway hil-rw-driver
-  hil-thruster-driver hil-canbus)
+  hil-thruster-driver hil-gimbal-driver hil-canbus)

@@ -156,7 +156,8 @@ int run_scenario(const RunOptions& opts) {
   auto order = [](config::NodeType t) {
     switch (t) {
       case config::NodeType::rw_driver:
-      case config::NodeType::thruster_driver: return 0;
+      case config::NodeType::thruster_driver:
+      case config::NodeType::gimbal_driver: return 0;
       case config::NodeType::can_gateway: return 1;
       case config::NodeType::adcs: return 2;
       case config::NodeType::sensors: return 3;
