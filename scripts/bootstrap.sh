@@ -29,6 +29,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev
   can-utils iproute2 gnuplot-nox
+  qemu-system-x86 busybox-static cpio xz-utils tshark
 )
 
 missing=()

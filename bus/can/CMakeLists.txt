@@ -1,5 +1,6 @@
 # CAN transport: one Channel interface, real SocketCAN and the userspace bus (sim).
 add_library(hil_bus_can STATIC
+  bus_load.hpp
   channel.cpp
   channel.hpp
   frame.cpp

@@ -4,7 +4,9 @@
 #include <spdlog/spdlog.h>
 #include <sys/epoll.h>
 #include <sys/socket.h>
+#include <sys/timerfd.h>
 #include <sys/un.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -159,10 +161,24 @@ bool sim_bus_running(std::string_view name) noexcept {
 // ---------------------------------------------------------------------------------------------
 // SimBusServer
 
-SimBusServer::SimBusServer(std::string name) : name_(std::move(name)) {
+SimBusServer::SimBusServer(std::string name, SimBusOptions options)
+    : name_(std::move(name)),
+      options_(options),
+      load_(options.bitrate_bps == 0 ? kDefaultBitrate : options.bitrate_bps,
+            options.load_window_ns) {
   if (!sim_bus_name_valid(name_)) {
     throw std::invalid_argument("invalid userspace CAN bus name '" + name_ +
                                 "': expected 1..64 characters of [A-Za-z0-9._-]");
+  }
+  if (options_.bitrate_bps == 0) {
+    throw std::invalid_argument("userspace CAN bus '" + name_ + "': bit rate must be > 0");
+  }
+  if (options_.tx_queue_frames == 0) {
+    throw std::invalid_argument("userspace CAN bus '" + name_ +
+                                "': transmit queue must hold at least 1 frame");
+  }
+  if (options_.load_window_ns <= 0) {
+    throw std::invalid_argument("userspace CAN bus '" + name_ + "': load window must be > 0");
   }
   listener_.reset(::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0));
   if (!listener_.valid()) {
@@ -189,6 +205,16 @@ SimBusServer::SimBusServer(std::string name) : name_(std::move(name)) {
   if (::epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, listener_.get(), &ev) != 0) {
     throw std::system_error(errno, std::generic_category(), "sim:" + name_ + ": epoll_ctl");
   }
+  if (options_.wire_timing) {
+    wire_timer_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC));
+    if (!wire_timer_.valid()) {
+      throw std::system_error(errno, std::generic_category(), "sim:" + name_ + ": timerfd_create");
+    }
+    ev.data.fd = wire_timer_.get();
+    if (::epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, wire_timer_.get(), &ev) != 0) {
+      throw std::system_error(errno, std::generic_category(), "sim:" + name_ + ": epoll_ctl");
+    }
+  }
   spdlog::debug("userspace CAN bus '{}' listening on @hil-can/{}", name_, name_);
 }
 
@@ -211,12 +237,18 @@ void SimBusServer::run_once(int timeout_ms) noexcept {
       accept_clients();
       continue;
     }
+    if (wire_timer_.valid() && ev.data.fd == wire_timer_.get()) {
+      std::uint64_t expirations = 0;
+      (void)!::read(wire_timer_.get(), &expirations, sizeof(expirations));
+      continue;  // advance_wire() below delivers what is due
+    }
     const auto it = std::find_if(clients_.begin(), clients_.end(),
                                  [&](const Client& c) { return c.fd.get() == ev.data.fd; });
     if (it != clients_.end()) {
       service_client(static_cast<std::size_t>(it - clients_.begin()), ev.events);
     }
   }
+  if (options_.wire_timing) advance_wire();
   sweep_dead_clients();
 }
 
@@ -238,7 +270,11 @@ void SimBusServer::accept_clients() noexcept {
       continue;
     }
     try {
-      clients_.push_back(Client{std::move(fd), next_client_number_, 0, false});
+      Client c;
+      c.fd = std::move(fd);
+      c.number = next_client_number_;
+      if (options_.wire_timing) c.fifo.resize(options_.tx_queue_frames);
+      clients_.push_back(std::move(c));
     } catch (const std::bad_alloc&) {
       continue;  // fd closes; the client sees its connection drop
     }
@@ -260,6 +296,10 @@ void SimBusServer::service_client(std::size_t index, std::uint32_t events) noexc
   // rejected by size.
   std::array<std::uint8_t, wire::kMessageSize + 1> buf{};
   for (int k = 0; k < kReadBatch; ++k) {
+    if (options_.wire_timing && clients_[index].fifo_count == clients_[index].fifo.size()) {
+      set_reading(clients_[index], false);  // its FIFO is full: let its socket fill up
+      return;
+    }
     const ssize_t r = ::recv(fd, buf.data(), buf.size(), MSG_DONTWAIT);
     if (r < 0) {
       if (errno == EINTR) continue;
@@ -287,12 +327,39 @@ void SimBusServer::handle_message(std::size_t index, std::span<const std::uint8_
     reject(index, defect);
     return;
   }
+  const std::int64_t now = clock_ns(CLOCK_MONOTONIC);
+  if (options_.wire_timing) {
+    Client& c = clients_[index];
+    c.fifo[(c.fifo_head + c.fifo_count) % c.fifo.size()] = Pending{frame, now, next_seq_++};
+    ++c.fifo_count;
+    if (!on_wire_) (void)start_next_frame(now);
+    return;
+  }
+  // Accounting only: lay the frame on the virtual wire, forward it at once.
+  const std::int64_t start = std::max(now, wire_free_ns_);
+  account(frame, start, start - now);
+  forward(frame, clients_[index].number, clock_ns(CLOCK_REALTIME));
+}
+
+void SimBusServer::account(const can_frame& frame, std::int64_t start_ns,
+                           std::int64_t wait_ns) noexcept {
+  const std::int64_t dt = load_.add(frame, start_ns);
+  wire_free_ns_ = start_ns + dt;
   frames_.fetch_add(1, std::memory_order_relaxed);
-  const std::int64_t t_ns = clock_ns(CLOCK_REALTIME);
+  bits_.store(load_.bits(), std::memory_order_relaxed);
+  busy_ns_.store(load_.busy_ns(), std::memory_order_relaxed);
+  span_ns_.store(load_.span_ns(), std::memory_order_relaxed);
+  peak_load_.store(load_.peak_window_load(), std::memory_order_relaxed);
+  if (wait_ns > max_wait_ns_.load(std::memory_order_relaxed)) {
+    max_wait_ns_.store(wait_ns, std::memory_order_relaxed);
+  }
+}
+
+void SimBusServer::forward(const can_frame& frame, std::uint64_t sender,
+                           std::int64_t t_ns) noexcept {
   std::array<std::uint8_t, wire::kMessageSize> out{};
-  for (std::size_t j = 0; j < clients_.size(); ++j) {
-    Client& c = clients_[j];
-    if (j == index || c.dead) continue;
+  for (Client& c : clients_) {
+    if (c.number == sender || c.dead) continue;
     wire::encode(wire::from_frame(frame, t_ns, c.dropped), out);
     if (::send(c.fd.get(), out.data(), out.size(), MSG_DONTWAIT | MSG_NOSIGNAL) ==
         static_cast<ssize_t>(out.size())) {
@@ -311,6 +378,67 @@ void SimBusServer::handle_message(std::size_t index, std::span<const std::uint8_
       c.dead = true;  // EPIPE / ECONNRESET: it is gone
     }
   }
+}
+
+// Wire timing: delivers every frame whose last bit has passed and puts the next one on the wire,
+// then arms the timer for the one on the wire.
+void SimBusServer::advance_wire() noexcept {
+  std::int64_t now = clock_ns(CLOCK_MONOTONIC);
+  while (on_wire_ && on_wire_->end_ns <= now) {
+    const OnWire done = *on_wire_;
+    on_wire_.reset();
+    forward(done.frame, done.sender, clock_ns(CLOCK_REALTIME));
+    if (!start_next_frame(now)) break;
+    now = clock_ns(CLOCK_MONOTONIC);
+  }
+  itimerspec its{};  // all zero: disarm
+  if (on_wire_) {
+    its.it_value.tv_sec = static_cast<time_t>(on_wire_->end_ns / 1'000'000'000);
+    its.it_value.tv_nsec = static_cast<long>(on_wire_->end_ns % 1'000'000'000);
+  }
+  if (::timerfd_settime(wire_timer_.get(), TFD_TIMER_ABSTIME, &its, nullptr) != 0) {
+    spdlog::error("sim:{}: timerfd_settime: {}", name_, std::strerror(errno));
+  }
+}
+
+// Arbitration among the head frames of the clients' FIFOs. Returns false when none is waiting.
+bool SimBusServer::start_next_frame(std::int64_t now_ns) noexcept {
+  Client* winner = nullptr;
+  std::uint32_t best_key = 0;
+  std::uint64_t best_seq = 0;
+  for (Client& c : clients_) {
+    if (c.fifo_count == 0) continue;
+    const Pending& head = c.fifo[c.fifo_head];
+    const std::uint32_t key = arbitration_key(head.frame);
+    if (winner == nullptr || key < best_key || (key == best_key && head.seq < best_seq)) {
+      winner = &c;
+      best_key = key;
+      best_seq = head.seq;
+    }
+  }
+  if (winner == nullptr) return false;
+  const Pending p = winner->fifo[winner->fifo_head];
+  winner->fifo_head = (winner->fifo_head + 1) % winner->fifo.size();
+  --winner->fifo_count;
+  if (winner->paused && !winner->dead) set_reading(*winner, true);
+  // The wire frees at the scheduled end of the previous frame even when this thread gets to it
+  // late, so late wake-ups do not stretch the modelled timeline; after a stall longer than
+  // 1 ms the timeline restarts near now instead of bursting out the backlog.
+  const std::int64_t start = std::max({p.arrival_ns, wire_free_ns_, now_ns - 1'000'000});
+  account(p.frame, start, start - p.arrival_ns);
+  on_wire_ = OnWire{p.frame, winner->number, wire_free_ns_};
+  return true;
+}
+
+void SimBusServer::set_reading(Client& c, bool on) noexcept {
+  epoll_event ev{};
+  ev.events = on ? EPOLLIN : 0U;  // EPOLLHUP / EPOLLERR are reported regardless
+  ev.data.fd = c.fd.get();
+  if (::epoll_ctl(epoll_.get(), EPOLL_CTL_MOD, c.fd.get(), &ev) != 0) {
+    spdlog::error("sim:{}: epoll_ctl: {}", name_, std::strerror(errno));
+    return;
+  }
+  c.paused = !on;
 }
 
 void SimBusServer::reject(std::size_t index, std::string_view why) noexcept {
@@ -333,10 +461,20 @@ void SimBusServer::sweep_dead_clients() noexcept {
 }
 
 SimBusServer::Stats SimBusServer::stats() const noexcept {
-  return {frames_.load(std::memory_order_relaxed), rejected_.load(std::memory_order_relaxed),
-          dropped_.load(std::memory_order_relaxed),
-          clients_connected_.load(std::memory_order_relaxed),
-          clients_now_.load(std::memory_order_relaxed)};
+  Stats s{};
+  s.frames = frames_.load(std::memory_order_relaxed);
+  s.rejected = rejected_.load(std::memory_order_relaxed);
+  s.dropped = dropped_.load(std::memory_order_relaxed);
+  s.clients_connected = clients_connected_.load(std::memory_order_relaxed);
+  s.clients_now = clients_now_.load(std::memory_order_relaxed);
+  s.bits = bits_.load(std::memory_order_relaxed);
+  s.busy_ns = busy_ns_.load(std::memory_order_relaxed);
+  s.span_ns = span_ns_.load(std::memory_order_relaxed);
+  s.average_load =
+      s.span_ns > 0 ? static_cast<double>(s.busy_ns) / static_cast<double>(s.span_ns) : 0.0;
+  s.peak_load = peak_load_.load(std::memory_order_relaxed);
+  s.max_wait_ns = max_wait_ns_.load(std::memory_order_relaxed);
+  return s;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -9,6 +9,21 @@
 // for that client and counted (like a kernel rx-queue overflow), the rest of the bus goes on.
 // Filters are applied client side (filter_match()). The sim bus produces no error frames.
 //
+// The wire (SimBusOptions): every frame occupies a modelled classic CAN wire for its
+// frame_time_ns() at the bus's bit rate (bus_load.hpp). Two modes:
+//  - accounting only (default): frames are forwarded at once; the server lays them on a virtual
+//    wire timeline (a frame starts when it arrives or when the previous one ends, whichever is
+//    later) to measure busy time, load and the wait a real wire would have imposed. Adds no
+//    latency: the lockstep runs' critical path goes through this bus.
+//  - wire timing: frames really wait. The wire carries one frame at a time and delivers it to
+//    the other clients when its last bit has passed (stamped then). Frames sent while the wire
+//    is busy wait; each client's frames leave in the order it sent them (one transmit FIFO per
+//    node, like a SocketCAN interface's queue), and when the wire frees, the head frames of all
+//    waiting clients arbitrate: the lowest arbitration_key() (lower identifier) goes first, ties
+//    in arrival order. A client with tx_queue_frames waiting is not read until one leaves, so
+//    its socket fills and its send() returns Status::error, as a full kernel queue would.
+// Either way there is one global order, the wire's, and every other client sees it.
+//
 // Wire message (both directions, one SEQPACKET message each, little-endian, wire::kMessageSize):
 //   offset  0  int64   t_ns        [ns] CLOCK_REALTIME server stamp (ignored from clients)
 //   offset  8  uint32  can_id      identifier and CAN_EFF_FLAG / CAN_RTR_FLAG
@@ -31,6 +46,7 @@
 #include <string_view>
 #include <vector>
 
+#include "bus/can/bus_load.hpp"
 #include "bus/can/channel.hpp"
 #include "bus/can/unique_fd.hpp"
 
@@ -72,14 +88,22 @@ void encode(const Message& m, std::span<std::uint8_t, kMessageSize> out) noexcep
 /// available), so it does not show up in the server's client counts.
 [[nodiscard]] bool sim_bus_running(std::string_view name) noexcept;
 
+/// How a SimBusServer models its wire. See the file comment.
+struct SimBusOptions {
+  std::uint32_t bitrate_bps = kDefaultBitrate;  ///< [bit/s] > 0, the modelled wire's bit rate
+  bool wire_timing = false;          ///< hold frames for their wire time (adds real latency)
+  std::size_t tx_queue_frames = 64;  ///< frames a client may have waiting (wire timing), >= 1
+  std::int64_t load_window_ns = 100'000'000;  ///< [ns] window of the peak load figure, > 0
+};
+
 /// The server of one named bus. Single-threaded: run_once()/run() on one thread; stats() and
 /// name() from any thread. Non-copyable, non-movable.
 class SimBusServer {
  public:
-  /// Binds and listens. Throws std::invalid_argument for an invalid name, std::runtime_error
-  /// ("userspace CAN bus 'NAME' is already running") if the address is taken, std::system_error
-  /// for other OS failures.
-  explicit SimBusServer(std::string name);
+  /// Binds and listens. Throws std::invalid_argument for an invalid name or options (bit rate
+  /// 0, tx_queue_frames 0, load_window_ns <= 0), std::runtime_error ("userspace CAN bus 'NAME'
+  /// is already running") if the address is taken, std::system_error for other OS failures.
+  explicit SimBusServer(std::string name, SimBusOptions options = {});
   ~SimBusServer();
   SimBusServer(const SimBusServer&) = delete;
   SimBusServer& operator=(const SimBusServer&) = delete;
@@ -87,8 +111,9 @@ class SimBusServer {
   SimBusServer& operator=(SimBusServer&&) = delete;
 
   /// Waits up to `timeout_ms` [ms] (-1 forever) for activity, then accepts new clients, reads
-  /// their messages and forwards them. Returns early when interrupted by a signal. Never throws;
-  /// faults are counted and logged (throttled). Allocates only when a client connects.
+  /// their messages and forwards them (with wire timing: queues them, and delivers the frame
+  /// on the wire once its time is up). Returns early when interrupted by a signal. Never
+  /// throws; faults are counted and logged (throttled). Allocates only when a client connects.
   void run_once(int timeout_ms) noexcept;
 
   /// Calls run_once() with a short timeout until `stop` is true.
@@ -100,16 +125,38 @@ class SimBusServer {
     std::uint64_t dropped;            ///< per-client deliveries lost to full socket buffers
     std::uint64_t clients_connected;  ///< connections accepted since start
     std::uint64_t clients_now;        ///< connections currently open
+    std::uint64_t bits;               ///< wire bits of the frames (frame_bits())
+    std::int64_t busy_ns;             ///< [ns] wire time of the frames at the bit rate
+    std::int64_t span_ns;             ///< [ns] first frame's start to last frame's end
+    double average_load;              ///< busy_ns / span_ns [fraction]; 0 before any frame
+    double peak_load;                 ///< highest load of one load window [fraction]
+    std::int64_t max_wait_ns;         ///< [ns] longest a frame waited for the wire
+                                      ///< (accounting only: the wait a real wire would impose)
   };
   [[nodiscard]] Stats stats() const noexcept;
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  [[nodiscard]] const SimBusOptions& options() const noexcept { return options_; }
 
  private:
+  struct Pending {
+    can_frame frame{};
+    std::int64_t arrival_ns = 0;  // [ns] CLOCK_MONOTONIC
+    std::uint64_t seq = 0;        // arrival order on the bus
+  };
   struct Client {
     UniqueFd fd;
-    std::uint64_t number = 0;   // for log messages
+    std::uint64_t number = 0;   // for log messages; identifies the sender of a frame
     std::uint32_t dropped = 0;  // cumulative, sent along in wire::Message::rx_dropped
     bool dead = false;
+    bool paused = false;        // transmit FIFO full: not read until a frame leaves
+    std::vector<Pending> fifo;  // ring of options_.tx_queue_frames (wire timing only)
+    std::size_t fifo_head = 0;
+    std::size_t fifo_count = 0;
+  };
+  struct OnWire {
+    can_frame frame{};
+    std::uint64_t sender = 0;  // client number
+    std::int64_t end_ns = 0;   // [ns] CLOCK_MONOTONIC, when its last bit has passed
   };
 
   void accept_clients() noexcept;
@@ -117,10 +164,21 @@ class SimBusServer {
   void handle_message(std::size_t index, std::span<const std::uint8_t> bytes) noexcept;
   void reject(std::size_t index, std::string_view why) noexcept;
   void sweep_dead_clients() noexcept;
+  void forward(const can_frame& frame, std::uint64_t sender, std::int64_t t_ns) noexcept;
+  void account(const can_frame& frame, std::int64_t start_ns, std::int64_t wait_ns) noexcept;
+  void advance_wire() noexcept;
+  bool start_next_frame(std::int64_t now_ns) noexcept;
+  void set_reading(Client& c, bool on) noexcept;
 
   std::string name_;
+  SimBusOptions options_;
   UniqueFd listener_;
   UniqueFd epoll_;
+  UniqueFd wire_timer_;  // timerfd for the end of the frame on the wire (wire timing)
+  BusLoadMeter load_;
+  std::int64_t wire_free_ns_ = 0;  // [ns] CLOCK_MONOTONIC, end of the last frame on the wire
+  std::optional<OnWire> on_wire_;
+  std::uint64_t next_seq_ = 0;
   std::vector<Client> clients_;
   std::uint64_t next_client_number_ = 1;
   std::atomic<std::uint64_t> frames_{0};
@@ -128,6 +186,11 @@ class SimBusServer {
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> clients_connected_{0};
   std::atomic<std::uint64_t> clients_now_{0};
+  std::atomic<std::uint64_t> bits_{0};
+  std::atomic<std::int64_t> busy_ns_{0};
+  std::atomic<std::int64_t> span_ns_{0};
+  std::atomic<double> peak_load_{0.0};
+  std::atomic<std::int64_t> max_wait_ns_{0};
   std::int64_t reject_log_after_ns_ = 0;  // throttling of fault logs [ns, CLOCK_MONOTONIC]
   std::int64_t drop_log_after_ns_ = 0;
   std::uint64_t rejects_unlogged_ = 0;

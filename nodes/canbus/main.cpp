@@ -1,5 +1,7 @@
-// hil-canbus --bus NAME [--metrics FILE] [--log-level LEVEL]
-// Serves the userspace CAN bus NAME until SIGTERM/SIGINT, then writes its counters to FILE.
+// hil-canbus --bus NAME [--bitrate BPS] [--wire-timing] [--load-over-s S] [--metrics FILE]
+//            [--log-level LEVEL]
+// Serves the userspace CAN bus NAME until SIGTERM/SIGINT, then writes its counters and the
+// modelled wire's load to FILE.
 // Exit codes: 0 after a clean stop, 1 if the metrics file cannot be written, 2 for set-up
 // errors (bus already running, invalid name), CLI11's codes for bad arguments.
 
@@ -41,7 +43,19 @@ int main(int argc, char** argv) {
   std::string bus;
   std::string metrics_path;
   std::string log_level;
+  hil::can::SimBusOptions options;
+  double load_over_s = 0.0;
   app.add_option("--bus", bus, "bus name; clients open the channel sim:NAME")->required();
+  app.add_option("--bitrate", options.bitrate_bps, "bit rate of the modelled wire [bit/s]")
+      ->check(CLI::Range(1000u, 1'000'000u))
+      ->capture_default_str();
+  app.add_flag("--wire-timing", options.wire_timing,
+               "hold each frame for its wire time, arbitrate by identifier (adds latency; off: "
+               "forward at once and only account the wire time)");
+  app.add_option("--load-over-s", load_over_s,
+                 "report can_bus_load_pct over this much bus time [s] (e.g. a lockstep run's "
+                 "simulated duration) instead of the span from the first to the last frame")
+      ->check(CLI::PositiveNumber);
   app.add_option("--metrics", metrics_path, "write counters as JSON to FILE on exit");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
@@ -54,25 +68,43 @@ int main(int argc, char** argv) {
   install_stop_handlers();
   std::unique_ptr<hil::can::SimBusServer> server;
   try {
-    server = std::make_unique<hil::can::SimBusServer>(bus);
+    server = std::make_unique<hil::can::SimBusServer>(bus, options);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  spdlog::info("userspace CAN bus '{}' ready", bus);
+  spdlog::info("userspace CAN bus '{}' ready ({} bit/s, {})", bus, options.bitrate_bps,
+               options.wire_timing ? "wire timing" : "wire time accounted only");
   server->run(g_stop);
 
   const hil::can::SimBusServer::Stats s = server->stats();
-  spdlog::info("userspace CAN bus '{}' stopped: {} frames, {} rejected, {} dropped, {} clients",
-               bus, s.frames, s.rejected, s.dropped, s.clients_connected);
+  const double load =
+      load_over_s > 0.0 ? static_cast<double>(s.busy_ns) / (load_over_s * 1e9) : s.average_load;
+  spdlog::info(
+      "userspace CAN bus '{}' stopped: {} frames, {} rejected, {} dropped, {} clients, load "
+      "{:.1f} % (peak {:.1f} %)",
+      bus, s.frames, s.rejected, s.dropped, s.clients_connected, 100.0 * load, 100.0 * s.peak_load);
   if (!metrics_path.empty()) {
-    const nlohmann::ordered_json doc = {{"node", "canbus"},
-                                        {"metrics", {{"can_bus_frames", s.frames}}},
-                                        {"counters",
-                                         {{"frames", s.frames},
-                                          {"rejected", s.rejected},
-                                          {"dropped", s.dropped},
-                                          {"clients_connected", s.clients_connected}}}};
+    const nlohmann::ordered_json doc = {
+        {"node", "canbus"},
+        {"metrics",
+         {{"can_bus_frames", s.frames},
+          {"can_bus_load_pct", 100.0 * load},
+          {"can_bus_load_peak_pct", 100.0 * s.peak_load},
+          {"can_bus_bits", s.bits},
+          {"can_bus_busy_s", static_cast<double>(s.busy_ns) * 1e-9},
+          {"can_bus_max_wait_us", static_cast<double>(s.max_wait_ns) * 1e-3}}},
+        {"counters",
+         {{"frames", s.frames},
+          {"rejected", s.rejected},
+          {"dropped", s.dropped},
+          {"clients_connected", s.clients_connected}}},
+        {"wire",
+         {{"bitrate_bps", options.bitrate_bps},
+          {"wire_timing", options.wire_timing},
+          {"load_over_s", load_over_s > 0.0 ? nlohmann::ordered_json(load_over_s)
+                                            : nlohmann::ordered_json(nullptr)},
+          {"span_s", static_cast<double>(s.span_ns) * 1e-9}}}};
     std::ofstream out(metrics_path, std::ios::trunc);
     out << doc.dump() << '\n';
     out.close();

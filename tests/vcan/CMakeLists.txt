@@ -1,1 +1,69 @@
-# placeholder
+# The vcan tier (ctest -L vcan): the SocketCAN code path on a real kernel. Where this machine's
+# kernel has no vcan, scripts/vcan-vm boots Debian's kernel under qemu (TCG) for each VM entry;
+# where it has, the same commands run natively. See docs/vcan.md.
+#
+#   vcan.socketcan_channel         test_socketcan in the VM (HIL_REQUIRE_VCAN=1: no skips)
+#   vcan.bench                     hil run --can socketcan:vcan0 in the VM, watched by dumpcap,
+#                                  candump and canbusload, malformed RPDOs injected by cansend
+#   vcan.bench_userspace_reference the same scenario on the userspace bus, on the host
+#   vcan.capture_judged_by_tshark  tshark's CANopen dissector on the bench's capture
+#   vcan.bench_*                   the bench's results against the reference (test_vcan_results)
+# Two VM boots in all; the entries that read results depend on them through fixtures, and the
+# VM entries never run at the same time (RESOURCE_LOCK: TCG is CPU-bound).
+option(HIL_VCAN_TIER "Register the vcan tier's tests (they boot a VM where the kernel lacks vcan)" ON)
+
+add_executable(test_vcan_results test_vcan_results.cpp)
+target_link_libraries(test_vcan_results PRIVATE hil::bus_can hil::test_support
+                                                nlohmann_json::nlohmann_json)
+hil_set_warnings(test_vcan_results)
+
+if(NOT HIL_VCAN_TIER)
+  return()
+endif()
+
+set(vcan_vm ${HIL_SOURCE_DIR}/scripts/vcan-vm)
+set(vcan_results ${CMAKE_BINARY_DIR}/vcan-results)
+set(vcan_scenario ${HIL_SOURCE_DIR}/config/scenarios/two_wheel_damping.yaml)
+set(vcan_bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+
+add_test(NAME vcan.socketcan_channel
+  COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --timeout 300 --
+          env HIL_REQUIRE_VCAN=1 $<TARGET_FILE:test_socketcan>)
+set_tests_properties(vcan.socketcan_channel PROPERTIES
+  LABELS vcan TIMEOUT 600 RESOURCE_LOCK vcan_vm)
+
+add_test(NAME vcan.bench
+  COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --share ${vcan_results} --timeout 900 --
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/bench
+          ${vcan_scenario})
+set_tests_properties(vcan.bench PROPERTIES
+  LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm FIXTURES_SETUP vcan_bench)
+
+# On the host: the userspace bus (explicit sim: bus, so a host with vcan0 still uses it), on a
+# DDS domain of its own.
+add_test(NAME vcan.bench_userspace_reference
+  COMMAND ${vcan_bin}/hil run ${vcan_scenario} --can sim:hil-vcan-reference --domain 231
+          --out ${vcan_results}/userspace --no-progress)
+set_tests_properties(vcan.bench_userspace_reference PROPERTIES
+  LABELS vcan TIMEOUT 300 FIXTURES_SETUP vcan_reference)
+
+add_test(NAME vcan.capture_judged_by_tshark
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/judge_capture.sh
+          --capture ${vcan_results}/bench/vcan0.pcapng --scenario ${vcan_scenario}
+          --injected ${vcan_results}/bench/injected.txt)
+set_tests_properties(vcan.capture_judged_by_tshark PROPERTIES
+  LABELS vcan TIMEOUT 120 FIXTURES_REQUIRED vcan_bench)
+
+foreach(pair
+    "bench_passed_on_socketcan:BenchPassedOnSocketCan"
+    "bench_matches_userspace:BenchMetricsMatchTheUserspaceBusRun"
+    "bench_malformed_rpdo_rejected:MalformedRpdosAreRejectedAndTheDevicesKeepRunning"
+    "bench_bus_load_matches_canbusload:BusLoadAgreesWithCanbusloadAndTheUserspaceBus")
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 name)
+  list(GET pair 1 gtest)
+  add_test(NAME vcan.${name} COMMAND test_vcan_results --gtest_filter=VcanResults.${gtest})
+  set_tests_properties(vcan.${name} PROPERTIES
+    LABELS vcan TIMEOUT 60 ENVIRONMENT HIL_VCAN_RESULTS=${vcan_results}
+    FIXTURES_REQUIRED "vcan_bench;vcan_reference")
+endforeach()

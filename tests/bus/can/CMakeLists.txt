@@ -6,6 +6,7 @@ function(hil_can_test name)
 endfunction()
 
 hil_can_test(test_frame)
+hil_can_test(test_bus_load)
 hil_can_test(test_channel)
 hil_can_test(test_sim_bus)
 hil_can_test(test_socketcan)
@@ -14,16 +15,10 @@ target_compile_definitions(test_canbus_node PRIVATE HIL_CANBUS_EXE="$<TARGET_FIL
 add_dependencies(test_canbus_node hil-canbus)
 
 gtest_discover_tests(test_frame PROPERTIES LABELS unit)
+gtest_discover_tests(test_bus_load PROPERTIES LABELS unit)
 gtest_discover_tests(test_channel PROPERTIES LABELS unit)
 gtest_discover_tests(test_sim_bus PROPERTIES LABELS unit)
 gtest_discover_tests(test_canbus_node PROPERTIES LABELS unit)
-# Skipped without AF_CAN and vcan0; the vcan tier runs them (ctest -L vcan) in a VM.
-# gtest_discover_tests cannot pass a list-valued LABELS, so the labels are set by a CTest
-# include file that runs after the discovered tests are defined.
-gtest_discover_tests(test_socketcan)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_socketcan_labels.cmake
-  "foreach(t IN LISTS test_socketcan_TESTS)\n"
-  "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;vcan\")\n"
-  "endforeach()\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
-  ${CMAKE_CURRENT_BINARY_DIR}/test_socketcan_labels.cmake)
+# Skipped without AF_CAN and vcan0 (they run natively where the kernel has vcan); the vcan tier
+# runs the whole executable inside a VM as vcan.socketcan_channel (tests/vcan).
+gtest_discover_tests(test_socketcan PROPERTIES LABELS unit)

@@ -123,10 +123,44 @@ TEST(CanbusNode, ExchangesFramesAndWritesMetricsOnSigterm) {
   const nlohmann::json j = nlohmann::json::parse(read_file(metrics));
   EXPECT_EQ(j.at("node"), "canbus");
   EXPECT_EQ(j.at("metrics").at("can_bus_frames"), 1);
+  // One 2-byte standard frame on the modelled 1 Mbit/s wire: 75 bits, 75 us; over its own span
+  // the load is 100 %.
+  EXPECT_EQ(j.at("metrics").at("can_bus_bits"), 75);
+  EXPECT_DOUBLE_EQ(j.at("metrics").at("can_bus_busy_s").get<double>(), 75e-6);
+  EXPECT_DOUBLE_EQ(j.at("metrics").at("can_bus_load_pct").get<double>(), 100.0);
+  EXPECT_GE(j.at("metrics").at("can_bus_load_peak_pct").get<double>(), 0.0);
+  EXPECT_EQ(j.at("metrics").at("can_bus_max_wait_us"), 0.0);
+  EXPECT_EQ(j.at("wire").at("bitrate_bps"), 1000000);
+  EXPECT_EQ(j.at("wire").at("wire_timing"), false);
   EXPECT_EQ(j.at("counters").at("frames"), 1);
   EXPECT_EQ(j.at("counters").at("rejected"), 0);
   EXPECT_EQ(j.at("counters").at("dropped"), 0);
   EXPECT_EQ(j.at("counters").at("clients_connected"), 2);
+  std::remove(metrics.c_str());
+  std::remove(log.c_str());
+}
+
+TEST(CanbusNode, BitRateAndLoadOverGivenBusTime) {
+  const std::string bus = "node3-" + std::to_string(::getpid());
+  const std::string metrics = temp_path("metrics3.json");
+  const std::string log = temp_path("stderr3.log");
+  Child node({HIL_CANBUS_EXE, "--bus", bus, "--metrics", metrics, "--bitrate", "500000",
+              "--load-over-s", "0.001"},
+             log);
+  auto a = open_when_ready(bus);
+  auto b = open_channel("sim:" + bus);
+  for (int i = 0; i < 4; ++i)
+    ASSERT_EQ(a->send(make_frame(0x211, {1, 2, 3, 4, 5, 6, 7, 8})), Status::ok);
+  RxFrame rx{};
+  for (int i = 0; i < 4; ++i) ASSERT_EQ(b->receive(rx, 5000), Status::ok);
+  node.signal(SIGTERM);
+  EXPECT_EQ(node.wait_exit(), 0);
+  const nlohmann::json j = nlohmann::json::parse(read_file(metrics));
+  // 4 x 135 bits at 500 kbit/s = 1.08 ms of wire time in 1 ms of bus time: 108 %.
+  EXPECT_EQ(j.at("metrics").at("can_bus_bits"), 540);
+  EXPECT_NEAR(j.at("metrics").at("can_bus_load_pct").get<double>(), 108.0, 1e-9);
+  EXPECT_EQ(j.at("wire").at("bitrate_bps"), 500000);
+  EXPECT_EQ(j.at("wire").at("load_over_s"), 0.001);
   std::remove(metrics.c_str());
   std::remove(log.c_str());
 }

@@ -1,5 +1,6 @@
 // The userspace CAN bus: wire format, delivery semantics (vcan's), filters, malformed input,
-// overflow, and server lifetime. The server runs on a std::thread; bus names are unique per
+// overflow, server lifetime, and the modelled wire (load accounting, wire timing with
+// arbitration and back-pressure). The server runs on a std::thread; bus names are unique per
 // process so parallel ctest runs do not collide.
 
 #include <gtest/gtest.h>
@@ -19,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "bus/can/bus_load.hpp"
 #include "bus/can/frame.hpp"
 #include "bus/can/sim_bus.hpp"
 
@@ -32,6 +34,12 @@ std::string unique_bus() {
   return "t" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
 }
 
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 std::int64_t realtime_ns() {
   timespec ts{};
   ::clock_gettime(CLOCK_REALTIME, &ts);
@@ -40,8 +48,9 @@ std::int64_t realtime_ns() {
 
 class ServerThread {
  public:
-  explicit ServerThread(const std::string& name)
-      : server_(std::make_unique<SimBusServer>(name)), thread_([this] { server_->run(stop_); }) {}
+  explicit ServerThread(const std::string& name, SimBusOptions options = {})
+      : server_(std::make_unique<SimBusServer>(name, options)),
+        thread_([this] { server_->run(stop_); }) {}
   ~ServerThread() { stop(); }
   ServerThread(const ServerThread&) = delete;
   ServerThread& operator=(const ServerThread&) = delete;
@@ -358,6 +367,129 @@ TEST(SimBus, SecondServerWithTheSameNameIsAnError) {
   EXPECT_EQ(again.name(), bus);
   EXPECT_THROW(SimBusServer("bad name"), std::invalid_argument);
   EXPECT_THROW(SimBusServer(""), std::invalid_argument);
+}
+
+// --- the modelled wire -----------------------------------------------------------------------
+
+TEST(SimBusWire, AccountingOnlyCountsWireTimeAndForwardsAtOnce) {
+  const std::string bus = unique_bus();
+  ServerThread server(bus);  // default: 1 Mbit/s, accounting only
+  auto tx = open_channel("sim:" + bus);
+  auto rx = open_channel("sim:" + bus);
+  const std::vector<can_frame> sent = {make_frame(0x080, {1}),
+                                       make_frame(0x211, {1, 2, 3, 4, 5, 6, 7, 8}),
+                                       make_frame(CAN_EFF_FLAG | 0x1234, {1, 2})};
+  std::uint64_t bits = 0;
+  std::int64_t busy = 0;
+  for (const can_frame& f : sent) {
+    ASSERT_EQ(send_retry(*tx, f), Status::ok);
+    bits += frame_bits(f);
+    busy += frame_time_ns(f, kDefaultBitrate);
+  }
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    RxFrame f{};
+    ASSERT_EQ(rx->receive(f, 5000), Status::ok);
+    EXPECT_EQ(f.frame.can_id, sent[i].can_id);  // arrival order: no arbitration without timing
+  }
+  ASSERT_TRUE(wait_for([&] { return server.stats().frames == sent.size(); }));
+  const SimBusServer::Stats st = server.stats();
+  EXPECT_EQ(st.bits, bits);
+  EXPECT_EQ(bits, 65u + 135u + 100u);
+  EXPECT_EQ(st.busy_ns, busy);
+  EXPECT_GE(st.span_ns, st.busy_ns);  // frames do not overlap on the wire timeline
+  EXPECT_GT(st.average_load, 0.0);
+  EXPECT_LE(st.average_load, 1.0);
+  EXPECT_GT(st.peak_load, 0.0);
+  EXPECT_GE(st.max_wait_ns, 0);
+}
+
+TEST(SimBusWire, OptionsAreChecked) {
+  EXPECT_THROW(SimBusServer(unique_bus(), SimBusOptions{0, false, 64, 100'000'000}),
+               std::invalid_argument);
+  EXPECT_THROW(SimBusServer(unique_bus(), SimBusOptions{kDefaultBitrate, true, 0, 100'000'000}),
+               std::invalid_argument);
+  EXPECT_THROW(SimBusServer(unique_bus(), SimBusOptions{kDefaultBitrate, false, 64, 0}),
+               std::invalid_argument);
+  const SimBusServer ok(unique_bus(), SimBusOptions{250'000, true, 8, 1'000'000});
+  EXPECT_EQ(ok.options().bitrate_bps, 250'000u);
+  EXPECT_TRUE(ok.options().wire_timing);
+}
+
+// While one long frame is on a slow wire, four frames wait: the head frames of the waiting
+// clients arbitrate by identifier each time the wire frees, and a client's own frames keep the
+// order it sent them in (B sends 0x300 before 0x050, so 0x050 waits behind its own 0x300).
+TEST(SimBusWire, ArbitrationUnderContentionKeepsEachSendersOrder) {
+  constexpr std::uint32_t kBitrate = 250;  // 8-byte frame 540 ms, 0-byte frame 220 ms
+  const std::string bus = unique_bus();
+  ServerThread server(bus, SimBusOptions{kBitrate, true, 64, 100'000'000});
+  auto a = open_channel("sim:" + bus);
+  auto b = open_channel("sim:" + bus);
+  auto c = open_channel("sim:" + bus);
+  auto d = open_channel("sim:" + bus);
+  auto observer = open_channel("sim:" + bus);
+  ASSERT_TRUE(wait_for([&] { return server.stats().clients_now == 5; }));
+
+  const std::int64_t t0 = monotonic_ns();
+  ASSERT_EQ(a->send(make_frame(0x700, {1, 2, 3, 4, 5, 6, 7, 8})), Status::ok);
+  ASSERT_TRUE(wait_for([&] { return server.stats().frames == 1; }));  // 0x700 is on the wire
+  ASSERT_EQ(b->send(make_frame(0x300, {})), Status::ok);
+  ASSERT_EQ(b->send(make_frame(0x050, {})), Status::ok);
+  ASSERT_EQ(c->send(make_frame(0x100, {})), Status::ok);
+  ASSERT_EQ(d->send(make_frame(0x200, {})), Status::ok);
+
+  std::vector<canid_t> order;
+  for (int i = 0; i < 5; ++i) {
+    RxFrame f{};
+    ASSERT_EQ(observer->receive(f, 10000), Status::ok) << "frame " << i;
+    order.push_back(f.frame.can_id);
+  }
+  const std::int64_t elapsed = monotonic_ns() - t0;
+  EXPECT_EQ(order, (std::vector<canid_t>{0x700, 0x100, 0x200, 0x300, 0x050}));
+  // Causality, not timing: nothing is delivered before its last bit has passed, so the five
+  // frames took at least their wire time.
+  const std::int64_t wire = bits_time_ns(135 + 4 * 55, kBitrate);
+  EXPECT_GE(elapsed, wire);
+  const SimBusServer::Stats st = server.stats();
+  EXPECT_EQ(st.frames, 5u);
+  EXPECT_EQ(st.busy_ns, wire);
+  EXPECT_GE(st.max_wait_ns, bits_time_ns(135 + 3 * 55, kBitrate) - 50'000'000);  // 0x050 waited
+
+  // Every other client saw the wire's order too; the sender of each frame did not see it.
+  auto drain = [](Channel& ch) {
+    std::vector<canid_t> ids;
+    RxFrame f{};
+    while (ch.receive(f, 200) == Status::ok) ids.push_back(f.frame.can_id);
+    return ids;
+  };
+  EXPECT_EQ(drain(*a), (std::vector<canid_t>{0x100, 0x200, 0x300, 0x050}));
+  EXPECT_EQ(drain(*b), (std::vector<canid_t>{0x700, 0x100, 0x200}));
+  EXPECT_EQ(drain(*c), (std::vector<canid_t>{0x700, 0x200, 0x300, 0x050}));
+}
+
+// A client whose transmit FIFO is full is not read: its socket fills and send() reports
+// Status::error, as a full kernel queue would; the frames already queued still go out in order.
+TEST(SimBusWire, FullTransmitQueueBacksUpIntoTheSender) {
+  constexpr std::uint32_t kBitrate = 1000;  // 0-byte frame 55 ms: the wire drains slowly
+  const std::string bus = unique_bus();
+  ServerThread server(bus, SimBusOptions{kBitrate, true, 4, 100'000'000});
+  auto tx = open_channel("sim:" + bus);
+  auto rx = open_channel("sim:" + bus);
+  std::uint32_t accepted = 0;
+  Status s = Status::ok;
+  for (std::uint32_t i = 0; i < 100000 && s == Status::ok; ++i) {
+    s = tx->send(seq_frame(0x10, i));
+    if (s == Status::ok) ++accepted;
+  }
+  EXPECT_EQ(s, Status::error);
+  EXPECT_GT(accepted, 4u);
+  EXPECT_EQ(tx->stats().tx_errors, 1u);
+  // The first frames arrive in order; the bus keeps working.
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    RxFrame f{};
+    ASSERT_EQ(rx->receive(f, 5000), Status::ok);
+    EXPECT_EQ(seq_of(f.frame), i);
+  }
+  EXPECT_EQ(server.stats().dropped, 0u);
 }
 
 TEST(SimChannel, NameFdStatsTimestampsAndInvalidFrames) {

@@ -1,0 +1,221 @@
+// Judges the files the vcan tier's bench left behind (tests/vcan/bench_in_vm.sh, run in the VM
+// by the ctest entry vcan.bench) against a run of the same scenario on the userspace bus on the
+// host (vcan.bench_userspace_reference). Directory: $HIL_VCAN_RESULTS
+//   bench/run/summary.json        hil run --can socketcan:vcan0 (in the VM)
+//   bench/vcan0.log               candump -L of vcan0 during that run
+//   bench/canbusload.txt          canbusload vcan0@1000000 during that run
+//   bench/injected.txt            cansend lines injected during that run
+//   userspace/summary.json        hil run --can sim:NAME (on the host)
+//   userspace/nodes/canbus.json   the userspace bus's own metrics
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bus/can/bus_load.hpp"
+#include "bus/can/frame.hpp"
+
+namespace hil::can {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Lockstep runs are deterministic: every tick's inputs are that tick's, whatever the transport
+// and however fast the machine (the counters stale_truth / stale_effects prove it per run), and
+// both runs execute the same binaries; so their physics agree bit for bit. The tolerance only
+// leaves room for a libm that picks another code path on another CPU (the VM's TCG CPU model
+// differs from the host's).
+constexpr double kRelTol = 1e-9;
+
+// Metrics that describe the machine or the transport, not the physics.
+const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "nodes_alive_max"};
+
+fs::path results_dir() {
+  const char* d = std::getenv("HIL_VCAN_RESULTS");
+  return d != nullptr ? fs::path(d) : fs::path();
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  return nlohmann::json::parse(in);
+}
+
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+const nlohmann::json* node(const nlohmann::json& summary, const std::string& name) {
+  for (const auto& n : summary.at("nodes")) {
+    if (n.at("name") == name) return &n;
+  }
+  return nullptr;
+}
+
+class VcanResults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = results_dir();
+    ASSERT_FALSE(dir_.empty()) << "HIL_VCAN_RESULTS is not set (ctest sets it)";
+  }
+  fs::path need(const fs::path& rel) const {
+    const fs::path p = dir_ / rel;
+    EXPECT_TRUE(fs::exists(p)) << p << " is missing: run the whole vcan tier (ctest -L vcan)";
+    return p;
+  }
+  fs::path dir_;
+};
+
+TEST_F(VcanResults, BenchPassedOnSocketCan) {
+  const fs::path p = need("bench/run/summary.json");
+  if (!fs::exists(p)) return;
+  const auto s = read_json(p);
+  EXPECT_EQ(s.at("can"), "socketcan:vcan0");
+  EXPECT_TRUE(s.at("passed").get<bool>()) << s.dump(2);
+  EXPECT_EQ(s.at("time_mode"), "lockstep");
+}
+
+TEST_F(VcanResults, BenchMetricsMatchTheUserspaceBusRun) {
+  const fs::path pv = need("bench/run/summary.json");
+  const fs::path pu = need("userspace/summary.json");
+  if (!fs::exists(pv) || !fs::exists(pu)) return;
+  const auto vm = read_json(pv);
+  const auto us = read_json(pu);
+  EXPECT_TRUE(us.at("passed").get<bool>());
+  EXPECT_EQ(us.at("can").get<std::string>().rfind("sim:", 0), 0u);
+  const auto& mv = vm.at("metrics");
+  const auto& mu = us.at("metrics");
+  int compared = 0;
+  int exact = 0;
+  for (const auto& [key, value] : mv.items()) {
+    if (kNotPhysics.count(key) != 0 || !value.is_number()) continue;
+    ASSERT_TRUE(mu.contains(key)) << "metric " << key << " missing from the userspace run";
+    const double a = value.get<double>();
+    const double b = mu.at(key).get<double>();
+    const double scale = std::max({std::abs(a), std::abs(b), 1e-300});
+    EXPECT_LE(std::abs(a - b) / scale, kRelTol)
+        << key << ": socketcan " << a << ", userspace " << b;
+    ++compared;
+    if (a == b) ++exact;
+  }
+  EXPECT_GE(compared, 8);
+  std::printf("compared %d physics metrics: %d bit-identical, tolerance %.0e relative\n", compared,
+              exact, kRelTol);
+  // Per tick, the same work: lockstep never went stale on either transport.
+  for (const char* n : {"rw-x", "rw-y"}) {
+    ASSERT_NE(node(vm, n), nullptr) << n;
+    ASSERT_NE(node(us, n), nullptr) << n;
+    const auto& cv = node(vm, n)->at("counters");
+    const auto& cu = node(us, n)->at("counters");
+    for (const char* c : {"syncs", "commands", "stale_truth", "sync_counter_mismatches"}) {
+      EXPECT_EQ(cv.at(c), cu.at(c)) << n << " " << c;
+    }
+    EXPECT_EQ(cv.at("stale_truth"), 0) << n;
+  }
+  const auto& dv = node(vm, "dynamics")->at("counters");
+  EXPECT_EQ(dv.at("stale_effects"), 0);
+  EXPECT_EQ(dv.at("ticks"), node(us, "dynamics")->at("counters").at("ticks"));
+}
+
+TEST_F(VcanResults, MalformedRpdosAreRejectedAndTheDevicesKeepRunning) {
+  const fs::path ps = need("bench/run/summary.json");
+  const fs::path pi = need("bench/injected.txt");
+  if (!fs::exists(ps) || !fs::exists(pi)) return;
+  const auto s = read_json(ps);
+  std::map<canid_t, int> injected;  // per RPDO COB-ID
+  for (const std::string& l : read_lines(pi)) {
+    if (!l.empty()) ++injected[parse_frame(l).can_id];
+  }
+  ASSERT_FALSE(injected.empty());
+  const std::map<std::string, canid_t> devices = {{"rw-x", 0x211}, {"rw-y", 0x212}};
+  for (const auto& [name, cob] : devices) {
+    const nlohmann::json* n = node(s, name);
+    ASSERT_NE(n, nullptr) << name;
+    EXPECT_EQ(n->at("exit_code"), 0) << name;
+    const auto& c = n->at("counters");
+    EXPECT_EQ(c.at("rejected_frames"), injected[cob]) << name << " counts each injected frame";
+    // It kept running: every SYNC of the run was served.
+    EXPECT_EQ(c.at("syncs"), node(s, "dynamics")->at("counters").at("ticks").get<int>() + 1)
+        << name;
+    std::ifstream log(dir_ / "bench/run/logs" / (name + ".log"));
+    std::stringstream text;
+    text << log.rdbuf();
+    char want[64];
+    std::snprintf(want, sizeof want, "rejected malformed frame id 0x%03x", cob);
+    EXPECT_NE(text.str().find(want), std::string::npos) << name << ".log lacks '" << want << "'";
+  }
+  EXPECT_TRUE(s.at("passed").get<bool>());
+}
+
+// The load of the SocketCAN bus, computed by BusLoadMeter from the frames candump saw, against
+// can-utils' canbusload watching the same interface, and against the userspace bus's own
+// accounting of the same scenario (which saw everything but the injected frames).
+TEST_F(VcanResults, BusLoadAgreesWithCanbusloadAndTheUserspaceBus) {
+  const fs::path pl = need("bench/vcan0.log");
+  const fs::path pc = need("bench/canbusload.txt");
+  const fs::path pi = need("bench/injected.txt");
+  const fs::path pb = need("userspace/nodes/canbus.json");
+  if (!fs::exists(pl) || !fs::exists(pc) || !fs::exists(pi) || !fs::exists(pb)) return;
+
+  BusLoadMeter meter(kDefaultBitrate);
+  for (const std::string& l : read_lines(pl)) {  // "(1700000000.123456) vcan0 211#0102..."
+    std::istringstream row(l);
+    std::string stamp, iface, text;
+    if (!(row >> stamp >> iface >> text)) continue;
+    const double t = std::stod(stamp.substr(1));
+    const auto t_ns = static_cast<std::int64_t>(t * 1e9);
+    (void)meter.add(parse_frame(text), t_ns);
+  }
+  ASSERT_GT(meter.frames(), 0u);
+
+  std::uint64_t cbl_frames = 0;
+  std::uint64_t cbl_bits = 0;
+  for (const std::string& l : read_lines(pc)) {  // " vcan0@1000000   425  47635  36224   4%"
+    std::istringstream row(l);
+    std::string iface;
+    std::uint64_t frames = 0, bits = 0;
+    if (!(row >> iface >> frames >> bits) || iface.rfind("vcan0@", 0) != 0) continue;
+    cbl_frames += frames;
+    cbl_bits += bits;
+  }
+  EXPECT_EQ(meter.frames(), cbl_frames) << "candump and canbusload saw different frames";
+  EXPECT_EQ(meter.bits(), cbl_bits) << "frame_bits() disagrees with canbusload (worst case)";
+
+  std::uint64_t injected_bits = 0;
+  std::uint64_t injected_frames = 0;
+  for (const std::string& l : read_lines(pi)) {
+    if (l.empty()) continue;
+    injected_bits += frame_bits(parse_frame(l));
+    ++injected_frames;
+  }
+  const auto bus = read_json(pb).at("metrics");
+  EXPECT_EQ(meter.frames() - injected_frames, bus.at("can_bus_frames").get<std::uint64_t>());
+  EXPECT_EQ(meter.bits() - injected_bits, bus.at("can_bus_bits").get<std::uint64_t>());
+
+  const auto s = read_json(need("bench/run/summary.json"));
+  const double sim_s = s.at("metrics").at("sim_time_s").get<double>();
+  std::printf(
+      "vcan0: %llu frames, %llu bits (canbusload: %llu, %llu); %.3f s of wire time at 1 Mbit/s;\n"
+      "load over the %.0f s simulated: %.3f %%; over the run's wall span %.1f s: %.2f %%\n",
+      static_cast<unsigned long long>(meter.frames()),
+      static_cast<unsigned long long>(meter.bits()), static_cast<unsigned long long>(cbl_frames),
+      static_cast<unsigned long long>(cbl_bits), static_cast<double>(meter.busy_ns()) * 1e-9, sim_s,
+      100.0 * meter.load_over(static_cast<std::int64_t>(sim_s * 1e9)),
+      static_cast<double>(meter.span_ns()) * 1e-9, 100.0 * meter.average_load());
+}
+
+}  // namespace
+}  // namespace hil::can
