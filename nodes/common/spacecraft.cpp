@@ -90,7 +90,8 @@ void load_wheels(const YamlReader& root, SpacecraftModel& m) {
     w.check_keys({"name", "axis_B", "inertia_kg_m2", "max_torque_Nm", "max_speed_rad_s", "notes"});
     WheelSpec s;
     s.name = w.get_string("name");
-    if (!names.insert(s.name).second) throw w.at("name").error("duplicate wheel name '" + s.name + "'");
+    if (!names.insert(s.name).second)
+      throw w.at("name").error("duplicate wheel name '" + s.name + "'");
     const YamlReader axis = w.at("axis_B");
     s.axis_B = axis.as_vector3();
     if (s.axis_B.norm() < 1e-9) throw axis.error("spin axis must be non-zero");
@@ -139,8 +140,7 @@ void load_thrusters(const YamlReader& root, SpacecraftModel& m) {
     m.thrusters.push_back(s);
   }
   if (m.thrusters.size() > kMaxThrusters) {
-    throw thrusters->error("at most " + std::to_string(kMaxThrusters) +
-                           " thrusters are supported");
+    throw thrusters->error("at most " + std::to_string(kMaxThrusters) + " thrusters are supported");
   }
 }
 
@@ -165,8 +165,10 @@ void load_appendages(const YamlReader& root, SpacecraftModel& m) {
     s.mount_m = a.at("mount_m").as_vector3();
     if (const auto dcm = a.find("mount_dcm_PM")) {
       s.mount_dcm_PM = dcm->as_matrix3(false);
-      const double orth = (s.mount_dcm_PM.transpose() * s.mount_dcm_PM -
-                           Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      const double orth =
+          (s.mount_dcm_PM.transpose() * s.mount_dcm_PM - Eigen::Matrix3d::Identity())
+              .cwiseAbs()
+              .maxCoeff();
       if (!(orth <= 1e-9) || !(s.mount_dcm_PM.determinant() > 0.0)) {
         throw dcm->error("must be a proper rotation (orthonormal rows, determinant +1)");
       }
@@ -174,8 +176,16 @@ void load_appendages(const YamlReader& root, SpacecraftModel& m) {
     const YamlReader joints = a.at("joints");
     const auto joint_entries = joints.elements();
     if (joint_entries.empty()) {
-      throw joints.error("an appendage needs at least one joint (merge a fixed part into its "
-                         "parent's mass properties)");
+      throw joints.error(
+          "an appendage needs at least one joint (merge a fixed part into its "
+          "parent's mass properties)");
+    }
+    // The frames between the joints are massless: more joints than the three rotational
+    // freedoms of the body they carry would leave the mass matrix singular everywhere.
+    if (joint_entries.size() > 3) {
+      throw joints.error(
+          "at most 3 joints per appendage (the frames between them are "
+          "massless); chain appendages for more");
     }
     s.first_joint = m.joint_count();
     for (const auto& j : joint_entries) {
@@ -186,6 +196,11 @@ void load_appendages(const YamlReader& root, SpacecraftModel& m) {
         throw j.at("name").error("duplicate joint name '" + js.name + "'");
       }
       js.axis = joint_axis(j.at("axis"));
+      // Consecutive axes are both fixed in the frame between them: parallel ones would be one
+      // freedom counted twice (a singular mass matrix at every angle).
+      if (!s.joints.empty() && s.joints.back().axis.cross(js.axis).norm() < 1e-6) {
+        throw j.at("axis").error("parallel to the previous joint's axis");
+      }
       js.min_rad = j.get_double("min_rad", js.min_rad);
       js.max_rad = j.get_double("max_rad", js.max_rad);
       if (!(js.min_rad < js.max_rad)) {

@@ -27,7 +27,8 @@
 ///                 or     torque_direction_B + arm_m (a balanced pair: a pure couple)}]
 ///   appendages: [{name, parent (body | appendage name), mount_m, mount_dcm_PM (opt, I),
 ///                 joints: [{name, axis (x|y|z|-x|-y|-z or 3 numbers), min_rad, max_rad,
-///                           max_torque_Nm (all three optional)}],
+///                           max_torque_Nm (all three optional)}]  (1 to 3 joints,
+///                           consecutive axes not parallel),
 ///                 mass_kg, com_m, inertia_kg_m2}]
 
 #include <Eigen/Core>
@@ -41,17 +42,18 @@
 
 namespace hil::config {
 
-inline constexpr std::size_t kMaxThrusters = 16;  ///< thrusters per spacecraft
-inline constexpr std::size_t kMaxJoints = 16;     ///< revolute joints per spacecraft, all
-                                                  ///< appendages together
+/// Thrusters per spacecraft: what the bus carries (msg::kMaxThrusters).
+inline constexpr std::size_t kMaxThrusters = msg::kMaxThrusters;
+/// Revolute joints per spacecraft, all appendages together (msg::kMaxJoints).
+inline constexpr std::size_t kMaxJoints = msg::kMaxJoints;
 
 /// One reaction-wheel rotor, symmetric about its spin axis.
 struct WheelSpec {
-  std::string name;                      ///< unique within the spacecraft, e.g. "rw_x"
+  std::string name;                       ///< unique within the spacecraft, e.g. "rw_x"
   Eigen::Vector3d axis_B{1.0, 0.0, 0.0};  ///< unit spin axis in the body frame
-  double inertia_kg_m2 = 0.0;            ///< [kg m^2] rotor inertia about its spin axis, > 0
-  double max_torque_Nm = 0.0;            ///< [N m] motor torque limit, > 0
-  double max_speed_rad_s = 0.0;          ///< [rad/s] rotor speed limit (relative to body), > 0
+  double inertia_kg_m2 = 0.0;             ///< [kg m^2] rotor inertia about its spin axis, > 0
+  double max_torque_Nm = 0.0;             ///< [N m] motor torque limit, > 0
+  double max_speed_rad_s = 0.0;           ///< [rad/s] rotor speed limit (relative to body), > 0
 };
 
 /// One thruster on the central body. Either a single nozzle, whose force acts along
@@ -62,7 +64,7 @@ struct WheelSpec {
 /// of a "pure torque" jet set (seed 001's six-jet baseline, torques along +-x, +-y, +-z).
 struct ThrusterSpec {
   enum class Kind { kForce, kCouple };
-  std::string name;                     ///< unique within the spacecraft
+  std::string name;  ///< unique within the spacecraft
   Kind kind = Kind::kForce;
   Eigen::Vector3d position_B_m = Eigen::Vector3d::Zero();  ///< [m] nozzle, from O (kForce)
   Eigen::Vector3d direction_B = Eigen::Vector3d::UnitX();  ///< unit direction of the force ON
@@ -83,24 +85,27 @@ struct ThrusterSpec {
 
 /// One revolute joint (gimbal axis) of an appendage, driven by a torque motor.
 struct JointSpec {
-  std::string name;                              ///< unique within the spacecraft
+  std::string name;                                 ///< unique within the spacecraft
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  ///< unit rotation axis, same components in
-                                                 ///< the frames before and after the joint
-  double min_rad = -std::numeric_limits<double>::infinity();  ///< [rad] travel limit
-  double max_rad = std::numeric_limits<double>::infinity();   ///< [rad] travel limit, > min
+                                                    ///< the frames before and after the joint
+  double min_rad = -std::numeric_limits<double>::infinity();       ///< [rad] travel limit
+  double max_rad = std::numeric_limits<double>::infinity();        ///< [rad] travel limit, > min
   double max_torque_Nm = std::numeric_limits<double>::infinity();  ///< [N m] motor limit, > 0
 };
 
 /// One rigid appendage hinged to the central body or to another appendage.
 struct AppendageSpec {
-  std::string name;      ///< unique within the spacecraft, not "body"
-  std::string parent;    ///< "body" or another appendage's name
+  std::string name;       ///< unique within the spacecraft, not "body"
+  std::string parent;     ///< "body" or another appendage's name
   int parent_index = -1;  ///< -1: the central body; otherwise an index into appendages
   Eigen::Vector3d mount_m = Eigen::Vector3d::Zero();  ///< [m] joint origin in the parent frame,
                                                       ///< from the parent's origin
   Eigen::Matrix3d mount_dcm_PM = Eigen::Matrix3d::Identity();  ///< mount frame M into parent
                                                                ///< frame P, proper rotation
-  std::vector<JointSpec> joints;  ///< parent to this body, at least one
+  std::vector<JointSpec> joints;  ///< parent to this body, 1 to 3; consecutive axes not
+                                  ///< parallel. With 3, the mass matrix is singular where the
+                                  ///< three axes become coplanar (gimbal lock): the frames
+                                  ///< between the joints are massless.
   std::size_t first_joint = 0;    ///< spacecraft-wide index of joints[0] (joints are numbered
                                   ///< appendage by appendage in file order)
   double mass_kg = 0.0;           ///< [kg] > 0
@@ -115,14 +120,14 @@ struct AppendageSpec {
 /// those of the whole spacecraft; with appendages they are the central body's alone.
 struct SpacecraftModel {
   std::string name;
-  std::filesystem::path file;      ///< where it was loaded from
-  double mass_kg = 0.0;            ///< [kg] mass of the central body (rotors included)
-  Eigen::Matrix3d inertia_B_kg_m2 = Eigen::Matrix3d::Identity();  ///< [kg m^2] inertia of the
-                                   ///< central body (rotors included) about its own centre of
-                                   ///< mass, body axes
+  std::filesystem::path file;  ///< where it was loaded from
+  double mass_kg = 0.0;        ///< [kg] mass of the central body (rotors included)
+  /// [kg m^2] inertia of the central body (rotors included) about its own centre of mass,
+  /// body axes.
+  Eigen::Matrix3d inertia_B_kg_m2 = Eigen::Matrix3d::Identity();
   Eigen::Vector3d com_B_m = Eigen::Vector3d::Zero();  ///< [m] central body centre of mass
                                                       ///< from O, body axes
-  std::vector<WheelSpec> wheels;   ///< on the central body, at most msg::kMaxWheels
+  std::vector<WheelSpec> wheels;          ///< on the central body, at most msg::kMaxWheels
   std::vector<ThrusterSpec> thrusters;    ///< on the central body, at most kMaxThrusters
   std::vector<AppendageSpec> appendages;  ///< any order; parent_index links the tree
 
@@ -146,8 +151,9 @@ struct SpacecraftModel {
 /// thruster or appendage parameter, duplicate names (wheels, thrusters, appendages, joints),
 /// more than msg::kMaxWheels wheels, kMaxThrusters thrusters or kMaxJoints joints, a thruster
 /// given both or neither of its two forms, an unknown appendage parent, a cycle in the
-/// appendage tree, an appendage without joints, an unknown joint axis, min_rad >= max_rad, or
-/// a mount_dcm_PM that is not a proper rotation (1e-9).
+/// appendage tree, an appendage without joints or with more than 3, an unknown joint axis, a
+/// joint axis parallel to the previous one (1e-6), min_rad >= max_rad, or a mount_dcm_PM that
+/// is not a proper rotation (1e-9).
 SpacecraftModel load_spacecraft(const std::filesystem::path& file);
 
 }  // namespace hil::config
