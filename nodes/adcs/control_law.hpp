@@ -24,7 +24,11 @@ struct AdcsInput {
   bool omega_valid = false;
   Eigen::Quaterniond q_BN = Eigen::Quaterniond::Identity();  ///< star tracker
   bool q_valid = false;
-  std::array<double, msg::kMaxWheels> wheel_speed_rad_s{};  ///< [rad/s] relative to the body
+  std::array<double, msg::kMaxWheels> wheel_speed_rad_s{};  ///< [rad/s] relative to the body,
+                                                            ///< as last reported (tick k-1)
+  /// [N m s] absolute rotor momentum at tick k: the momentum the last report implies
+  /// (I (Omega + a . omega) at tick k-1) plus the torque the wheel reported applying since.
+  std::array<double, msg::kMaxWheels> wheel_h_Nms{};
   bool wheel_speed_valid = false;  ///< false until every wheel has reported once
   std::array<double, msg::kMaxJoints> joint_angle_rad{};
   std::array<double, msg::kMaxJoints> joint_rate_rad_s{};

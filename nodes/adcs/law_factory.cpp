@@ -1,8 +1,11 @@
 #include "nodes/adcs/law_factory.hpp"
 
+#include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "nodes/adcs/damping_law.hpp"
+#include "nodes/adcs/zhang_hao/controller.hpp"
 #include "nodes/common/yaml_reader.hpp"
 
 namespace hil::adcs {
@@ -25,6 +28,118 @@ class TwoWheelDampingLaw final : public ControlLaw {
   std::vector<DampingWheel> wheels_;
 };
 
+/// Seed 001's mode logic (zhang_hao::ZhangHaoController) on a spacecraft with two wheels and
+/// one jet, or six jets for the baseline. Wheel momenta come from the wheels' reported speeds.
+class ZhangHaoLaw final : public ControlLaw {
+ public:
+  ZhangHaoLaw(const zhang_hao::ZhangHaoParams& p,
+              std::array<int, zhang_hao::kSixJets> six_jet_index, int single_jet_index,
+              const config::AdcsParams& a, std::optional<Eigen::Quaterniond> target)
+      : c_(p), six_jet_index_(six_jet_index), single_jet_index_(single_jet_index), sequence_(a.sequence),
+        target_(target) {}
+  [[nodiscard]] LawNeeds needs() const noexcept override { return {true, true, false}; }
+  void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
+    const double t = static_cast<double>(in.t_ns) * 1e-9;
+    if (!started_) {
+      if (sequence_ == "six_jet") {
+        c_.start_six_jet(t);
+      } else if (sequence_ == "maneuver") {
+        c_.start_maneuver(t, *target_);
+      } else {
+        if (target_) c_.set_maneuver_target(*target_);
+        c_.start_underactuated(t);
+      }
+      started_ = true;
+    }
+    if (!in.omega_valid) return;
+    zhang_hao::ZhangHaoInputs z;
+    z.t_s = t;
+    z.omega_BN_B = in.omega_BN_B;
+    z.q_BN = in.q_BN;
+    for (std::size_t i = 0; i < 2; ++i) z.wheel_h_Nms[i] = in.wheel_speed_valid ? in.wheel_h_Nms[i] : 0.0;
+    const auto o = c_.step(z);
+    out.wheel_torque_Nm[0] = o.wheel_torque_Nm[0];
+    out.wheel_torque_Nm[1] = o.wheel_torque_Nm[1];
+    if (single_jet_index_ >= 0) out.jet_on_time_s[static_cast<std::size_t>(single_jet_index_)] = o.jet_on_time_s;
+    for (std::size_t j = 0; j < zhang_hao::kSixJets; ++j) {
+      if (six_jet_index_[j] >= 0) out.jet_on_time_s[static_cast<std::size_t>(six_jet_index_[j])] = o.six_jet_on_time_s[j];
+    }
+  }
+  [[nodiscard]] std::string_view mode() const noexcept override { return zhang_hao::to_string(c_.mode()); }
+
+ private:
+  zhang_hao::ZhangHaoController c_;
+  std::array<int, zhang_hao::kSixJets> six_jet_index_;
+  int single_jet_index_;
+  std::string sequence_;
+  std::optional<Eigen::Quaterniond> target_;
+  bool started_ = false;
+};
+
+std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const config::NodeEntry& n) {
+  const auto& sc = s.spacecraft;
+  const std::string where = s.file.string() + ": adcs law zhang_hao: ";
+  if (sc.wheels.size() != 2) {
+    throw config::ConfigError(where + "needs a spacecraft with exactly two wheels (it has " +
+                              std::to_string(sc.wheels.size()) + ")");
+  }
+  zhang_hao::ZhangHaoParams p;
+  p.body.J_B_kg_m2 = sc.inertia_B_kg_m2;
+  for (std::size_t i = 0; i < 2; ++i) {
+    p.body.wheel_axis_B[i] = sc.wheels[i].axis_B;
+    p.body.wheel_max_torque_Nm[i] = sc.wheels[i].max_torque_Nm;
+    p.body.J_B_kg_m2 -= sc.wheels[i].inertia_kg_m2 * sc.wheels[i].axis_B * sc.wheels[i].axis_B.transpose();
+    p.damping_gain_Nms_per_rad[i] = n.adcs.damping_gain[i];
+  }
+  p.period_s = static_cast<double>(s.time.control_period_ns) * 1e-9;
+  constexpr double kValveResolution_s = 100e-6;  // the valve PDO's on-time step
+  int single = -1;
+  std::array<int, zhang_hao::kSixJets> six{};
+  six.fill(-1);
+  if (n.adcs.sequence == "six_jet") {
+    // Slots +x, -x, +y, -y, +z, -z: each filled by the thruster whose torque points that way.
+    const Eigen::Vector3d dirs[zhang_hao::kSixJets] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
+                                                       Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY(),
+                                                       Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
+    double min_on = 0.0;
+    for (std::size_t k = 0; k < zhang_hao::kSixJets; ++k) {
+      for (std::size_t t = 0; t < sc.thrusters.size() && t < msg::kMaxThrusters; ++t) {
+        const Eigen::Vector3d tau = sc.thrusters[t].torque_B_Nm(sc.com_B_m);
+        if (tau.normalized().dot(dirs[k]) > 0.999) {
+          six[k] = static_cast<int>(t);
+          p.six_jet.jet_torque_B[k] = tau;
+          min_on = std::max(min_on, sc.thrusters[t].min_on_time_s);
+        }
+      }
+      if (six[k] < 0) {
+        throw config::ConfigError(where + "sequence six_jet needs a thruster with torque along " +
+                                  std::string(k % 2 ? "-" : "+") + "xyz"[k / 2]);
+      }
+    }
+    p.six_jet.stop_momentum_Nms = n.adcs.stop_momentum_Nms;
+    p.six_jet.pulse = {p.period_s, std::max(min_on, kValveResolution_s), kValveResolution_s, p.period_s};
+    // The single-jet laws stay unused in this sequence; give them the -x jet so their
+    // parameter checks see a real valve.
+    p.firing.jet_torque_B = p.six_jet.jet_torque_B[1];
+    p.firing.stop_momentum_Nms = n.adcs.stop_momentum_Nms;
+    p.firing.pulse = p.six_jet.pulse;
+  } else {
+    if (sc.thrusters.empty()) throw config::ConfigError(where + "needs a thruster (the single jet)");
+    single = 0;
+    const auto& jet = sc.thrusters[0];
+    p.firing.jet_torque_B = jet.torque_B_Nm(sc.com_B_m);
+    p.firing.gain_per_s = n.adcs.jet_gain_per_s;
+    p.firing.stop_momentum_Nms = n.adcs.stop_momentum_Nms;
+    p.firing.pulse = {p.period_s, std::max(jet.min_on_time_s, kValveResolution_s), kValveResolution_s, p.period_s};
+    p.six_jet.pulse = p.firing.pulse;
+  }
+  try {
+    return std::make_unique<ZhangHaoLaw>(p, six, single, n.adcs, s.target_q_BN);
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(where + e.what());
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<ControlLaw> make_law(const config::Scenario& s, const config::NodeEntry& n) {
@@ -36,6 +151,7 @@ std::unique_ptr<ControlLaw> make_law(const config::Scenario& s, const config::No
     }
     return std::make_unique<TwoWheelDampingLaw>(std::move(wheels));
   }
+  if (n.adcs.law == "zhang_hao") return make_zhang_hao(s, n);
   throw config::ConfigError(s.file.string() + ": unknown control law '" + n.adcs.law + "'");
 }
 

@@ -45,8 +45,12 @@ int run(node::NodeContext& ctx) {
   bool have_att = false;
   msg::EncoderSample enc{};
   bool have_enc = false;
-  std::array<double, msg::kMaxWheels> speed{};
+  std::array<double, msg::kMaxWheels> speed{}, applied{};
   std::array<int64_t, msg::kMaxWheels> speed_tick{};
+  // Body rate by tick, for turning a reported relative wheel speed into rotor momentum.
+  std::array<Eigen::Vector3d, 4> omega_hist{};
+  std::array<int64_t, 4> omega_hist_tick{-1, -1, -1, -1};
+  const double period_s = static_cast<double>(ctx.scenario.time.control_period_ns) * 1e-9;
   speed_tick.fill(-1);
   std::optional<msg::GyroSample> pending;
   uint64_t commands = 0, invalid = 0, waits_timed_out = 0;
@@ -68,6 +72,7 @@ int run(node::NodeContext& ctx) {
     while (wheel_tm.take(w)) {
       if (w.wheel < msg::kMaxWheels) {
         speed[w.wheel] = w.speed_rad_s;
+        applied[w.wheel] = w.torque_Nm;
         speed_tick[w.wheel] = static_cast<int64_t>(w.tick);
       }
     }
@@ -115,6 +120,19 @@ int run(node::NodeContext& ctx) {
     in.wheel_speed_rad_s = speed;
     in.wheel_speed_valid = !reporting.empty();
     for (std::size_t w : reporting) in.wheel_speed_valid = in.wheel_speed_valid && speed_tick[w] >= 0;
+    omega_hist[k % 4] = in.omega_BN_B;
+    omega_hist_tick[k % 4] = static_cast<int64_t>(k);
+    for (std::size_t w : reporting) {
+      // Report of tick j: speed at j, torque applied over [j, j+1). Momentum now (tick k):
+      // h(j) + torque * (k - j) T, exact for a rotor driven by a constant torque per tick.
+      const int64_t j = speed_tick[w];
+      if (j < 0) continue;
+      const auto slot = static_cast<std::size_t>(j % 4);
+      const Eigen::Vector3d omega_j = omega_hist_tick[slot] == j ? omega_hist[slot] : in.omega_BN_B;
+      const auto& wheel = sc.wheels[w];
+      in.wheel_h_Nms[w] = wheel.inertia_kg_m2 * (speed[w] + wheel.axis_B.dot(omega_j)) +
+                          applied[w] * static_cast<double>(static_cast<int64_t>(k) - j) * period_s;
+    }
     in.joint_angle_rad = enc.angle_rad;
     in.joint_rate_rad_s = enc.rate_rad_s;
     in.joints_valid = have_enc && enc.valid;

@@ -307,7 +307,19 @@ Scenario load_scenario(const std::filesystem::path& file) {
   const std::size_t nw = s.spacecraft.wheels.size();
   s.initial.wheel_h_Nms.assign(nw, 0.0);
   if (auto init = root.find("initial_state")) {
-    init->check_keys({"q_BN", "omega_BN_B_deg_s", "omega_BN_B_rad_s", "wheel_momentum_Nms"});
+    init->check_keys({"q_BN", "omega_BN_B_deg_s", "omega_BN_B_rad_s", "wheel_momentum_Nms",
+                      "joint_angle_deg"});
+    s.initial.joint_angle_rad.assign(s.spacecraft.joint_count(), 0.0);
+    if (auto ja = init->find("joint_angle_deg")) {
+      if (!ja->is_map()) throw ja->error("expected a mapping {joint name: angle in deg}");
+      for (const auto& kv : ja->node()) {
+        const std::string name = kv.first.as<std::string>();
+        const YamlReader v(kv.second, file, ja->path() + "." + name);
+        const int j = s.spacecraft.joint_index(name);
+        if (j < 0) throw v.error("no joint '" + name + "' in spacecraft '" + s.spacecraft.name + "'");
+        s.initial.joint_angle_rad[static_cast<std::size_t>(j)] = v.as_double() * kDeg;
+      }
+    }
     if (auto q = init->find("q_BN")) {
       const auto v = q->as_doubles(4);
       Eigen::Quaterniond qq(v[0], v[1], v[2], v[3]);
@@ -344,16 +356,38 @@ Scenario load_scenario(const std::filesystem::path& file) {
     parse_params(e, n, s.spacecraft);
     if (n.type == NodeType::adcs) {
       if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
-      adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN"});
+      adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN", "sequence",
+                            "jet_gain_per_s", "stop_momentum_Nms", "feedforward",
+                            "feedforward_model", "body_bandwidth_rad_s", "antenna_bandwidth_rad_s",
+                            "command"});
       const YamlReader law = adcs_cfg->at("law");
       n.adcs.law = law.as_string();
-      if (n.adcs.law != "two_wheel_damping") {
-        throw law.error("unknown control law '" + n.adcs.law + "' (known: two_wheel_damping)");
+      auto one_of = [](const YamlReader& v, std::initializer_list<const char*> known) {
+        const std::string x = v.as_string();
+        std::string list;
+        for (const char* k : known) {
+          if (x == k) return x;
+          list += (list.empty() ? "" : ", ") + std::string(k);
+        }
+        throw v.error("unknown value '" + x + "' (known: " + list + ")");
+      };
+      (void)one_of(law, {"two_wheel_damping", "zhang_hao", "gou_li"});
+      if (n.adcs.law != "gou_li") {
+        const YamlReader gain = adcs_cfg->at("damping_gain_Nms_per_rad");
+        n.adcs.damping_gain = gain.as_doubles(nw);
+        for (double d : n.adcs.damping_gain) {
+          if (!(d > 0.0)) throw gain.error("damping gains d_i must be > 0 (eq. 16)");
+        }
       }
-      const YamlReader gain = adcs_cfg->at("damping_gain_Nms_per_rad");
-      n.adcs.damping_gain = gain.as_doubles(nw);
-      for (double d : n.adcs.damping_gain) {
-        if (!(d > 0.0)) throw gain.error("damping gains d_i must be > 0 (eq. 16)");
+      if (auto v = adcs_cfg->find("sequence")) n.adcs.sequence = one_of(*v, {"underactuated", "six_jet", "maneuver"});
+      if (auto v = adcs_cfg->find("jet_gain_per_s")) n.adcs.jet_gain_per_s = positive(*v);
+      if (auto v = adcs_cfg->find("stop_momentum_Nms")) n.adcs.stop_momentum_Nms = positive(*v);
+      if (auto v = adcs_cfg->find("feedforward")) n.adcs.feedforward = one_of(*v, {"off", "diagonal", "full"});
+      if (auto v = adcs_cfg->find("feedforward_model")) n.adcs.feedforward_model = one_of(*v, {"simplified", "full"});
+      if (auto v = adcs_cfg->find("body_bandwidth_rad_s")) n.adcs.body_bandwidth_rad_s = positive(*v);
+      if (auto v = adcs_cfg->find("antenna_bandwidth_rad_s")) n.adcs.antenna_bandwidth_rad_s = positive(*v);
+      if (n.adcs.law == "zhang_hao" && n.adcs.sequence == "maneuver" && !s.target_q_BN) {
+        throw adcs_cfg->error("sequence 'maneuver' needs adcs.target_q_BN");
       }
     }
     s.nodes.push_back(std::move(n));

@@ -37,6 +37,7 @@ struct InitialState {
   Eigen::Quaterniond q_BN = Eigen::Quaterniond::Identity();  ///< v_N = R(q_BN) v_B
   Eigen::Vector3d omega_BN_B = Eigen::Vector3d::Zero();      ///< [rad/s]
   std::vector<double> wheel_h_Nms;  ///< [N m s] absolute axial rotor momentum, one per wheel
+  std::vector<double> joint_angle_rad;  ///< [rad] one per joint (initial_state.joint_angle_deg: {NAME: deg})
 };
 
 /// Node types the launcher knows how to start.
@@ -51,8 +52,19 @@ struct SensorsParams {
 };
 
 struct AdcsParams {
+  /// two_wheel_damping (eq. 16 alone) | zhang_hao (seed 001 mode logic) | gou_li (seed 000)
   std::string law = "two_wheel_damping";
   std::vector<double> damping_gain;  ///< [N m s/rad] d_i of eq. (16), one per wheel, > 0
+  /// zhang_hao: underactuated (damp -> align -> fire [-> maneuver if a target]) | six_jet
+  /// (direct 6-jet damping) | maneuver (two-rotation maneuver to the target)
+  std::string sequence = "underactuated";
+  double jet_gain_per_s = 0.01;      ///< [1/s] xi of eq. (26)
+  double stop_momentum_Nms = 6e-4;   ///< [N m s] jet damping done below this
+  /// gou_li: feedforward off | diagonal | full, and which inertia model builds it
+  std::string feedforward = "full";
+  std::string feedforward_model = "simplified";
+  double body_bandwidth_rad_s = 0.3;
+  double antenna_bandwidth_rad_s = 3.0;
 };
 
 enum class DeviceKind { reaction_wheel, thruster_valve, gimbal_motor };

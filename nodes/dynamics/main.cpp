@@ -12,39 +12,53 @@
 
 #include "nodes/common/node_runtime.hpp"
 #include "nodes/dynamics/effect_inputs.hpp"
-#include "nodes/dynamics/gyrostat.hpp"
+#include "nodes/dynamics/multibody/multibody.hpp"
 #include "nodes/dynamics/run_metrics.hpp"
 
 using namespace hil;
 
 namespace {
 
-msg::TruthState make_truth(const dynamics::GyrostatModel& m, const dynamics::GyrostatState& s,
+using multibody::MultibodyModel;
+using multibody::MultibodyState;
+using multibody::MultibodyWorkspace;
+
+msg::TruthState make_truth(const MultibodyModel& m, const MultibodyState& s, MultibodyWorkspace& ws,
                            uint64_t tick, int64_t t_ns) {
   msg::TruthState t{};
   t.t_ns = t_ns;
   t.tick = tick;
   t.q_BN = {s.q_BN.w(), s.q_BN.x(), s.q_BN.y(), s.q_BN.z()};
   for (int i = 0; i < 3; ++i) t.omega_BN_B[static_cast<std::size_t>(i)] = s.omega_BN_B[i];
-  const Eigen::Vector3d H = dynamics::momentum_N(m, s);
+  const Eigen::Vector3d H = multibody::angular_momentum_com_N(m, s, ws);
   for (int i = 0; i < 3; ++i) t.H_N[static_cast<std::size_t>(i)] = H[i];
   t.wheel_count = static_cast<uint8_t>(m.wheel_count);
   for (std::size_t i = 0; i < m.wheel_count; ++i) {
-    t.wheel_speed_rad_s[i] = dynamics::wheel_speed(m, s, i);
+    t.wheel_speed_rad_s[i] = multibody::wheel_speed(m, s, i);
     t.wheel_h_Nms[i] = s.h[i];
+  }
+  t.joint_count = static_cast<uint8_t>(std::min(m.joint_count, msg::kMaxJoints));
+  for (std::size_t j = 0; j < t.joint_count; ++j) {
+    t.joint_angle_rad[j] = s.joint_angle_rad[j];
+    t.joint_rate_rad_s[j] = s.joint_rate_rad_s[j];
   }
   return t;
 }
 
-dynamics::TickSample sample_of(const dynamics::GyrostatModel& m, const dynamics::GyrostatState& s,
-                               double t_s) {
+dynamics::TickSample sample_of(const MultibodyModel& m, const MultibodyState& s,
+                               MultibodyWorkspace& ws, double t_s) {
   dynamics::TickSample x;
   x.t_s = t_s;
   x.q_BN = s.q_BN;
   x.omega_BN_B = s.omega_BN_B;
-  x.H_B = dynamics::momentum_B(m, s);
-  x.H_N = s.q_BN * x.H_B;
-  x.body_H_N = s.q_BN * dynamics::body_momentum_B(m, s);
+  x.H_N = multibody::angular_momentum_com_N(m, s, ws);
+  x.H_B = s.q_BN.conjugate() * x.H_N;
+  // The rotors' momentum relative to the body: what the wheels hold.
+  Eigen::Vector3d wheels_B = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < m.wheel_count; ++i) {
+    wheels_B += m.rotor_inertia_kg_m2[i] * multibody::wheel_speed(m, s, i) * m.wheel_axis_B[i];
+  }
+  x.body_H_N = x.H_N - s.q_BN * wheels_B;
   return x;
 }
 
@@ -97,14 +111,23 @@ class TruthCsv {
 int run(node::NodeContext& ctx) {
   const auto& sc = ctx.scenario;
   const auto& craft = sc.spacecraft;
-  const auto model = dynamics::make_model(craft);
-  dynamics::GyrostatState state;
+  const MultibodyModel model = multibody::make_multibody(craft);
+  MultibodyWorkspace mws(model);
+  spdlog::info("plant model '{}': {} wheels, {} thrusters, {} joints, {} degrees of freedom",
+               craft.name, model.wheel_count, model.thruster_count, model.joint_count, model.dof_count);
+  MultibodyState state;
   state.q_BN = sc.initial.q_BN;
   state.omega_BN_B = sc.initial.omega_BN_B;
   for (std::size_t i = 0; i < model.wheel_count; ++i) state.h[i] = sc.initial.wheel_h_Nms[i];
+  for (std::size_t j = 0; j < model.joint_count && j < sc.initial.joint_angle_rad.size(); ++j) {
+    state.joint_angle_rad[j] = sc.initial.joint_angle_rad[j];
+  }
 
   // Actuators whose effect comes from a device; the others get no input.
-  std::set<std::size_t> driven_wheels, driven_thrusters;
+  std::set<std::size_t> driven_wheels, driven_thrusters, driven_joints;
+  for (const auto* d : sc.nodes_of(config::NodeType::gimbal_driver)) {
+    for (int i : d->gimbal_driver.joint_indices) driven_joints.insert(static_cast<std::size_t>(i));
+  }
   for (const auto* d : sc.nodes_of(config::NodeType::rw_driver)) {
     driven_wheels.insert(static_cast<std::size_t>(d->rw_driver.wheel_index));
   }
@@ -113,20 +136,18 @@ int run(node::NodeContext& ctx) {
   }
   dynamics::EffectInputs<msg::WheelEffect, msg::kMaxWheels> wheels(driven_wheels);
   dynamics::EffectInputs<msg::ThrusterEffect, msg::kMaxThrusters> jets(driven_thrusters);
-  // Full-thrust torque of each thruster about the centre of mass (the body is rigid here).
-  std::array<Eigen::Vector3d, msg::kMaxThrusters> jet_torque_B{};
-  for (std::size_t i = 0; i < craft.thrusters.size() && i < msg::kMaxThrusters; ++i) {
-    jet_torque_B[i] = craft.thrusters[i].torque_B_Nm(craft.com_B_m) / craft.thrusters[i].thrust_N;
-  }
+  dynamics::EffectInputs<msg::GimbalEffect, msg::kMaxJoints> gimbals(driven_joints);
   const bool lockstep = sc.time.mode == config::TimeMode::lockstep;
 
   dds::Writer<msg::SimClock> clock(*ctx.participant);
   dds::Writer<msg::TruthState> truth(*ctx.participant);
   dds::Reader<msg::WheelEffect> wheel_effects(*ctx.participant);
   dds::Reader<msg::ThrusterEffect> jet_effects(*ctx.participant);
+  dds::Reader<msg::GimbalEffect> gimbal_effects(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(wheel_effects);
   ws.attach(jet_effects);
+  ws.attach(gimbal_effects);
 
   // Start barrier: every other node must be up before tick 0.
   std::vector<std::string> others;
@@ -150,9 +171,9 @@ int run(node::NodeContext& ctx) {
 
   const double dt = static_cast<double>(sc.time.physics_step_ns) * 1e-9;
   dynamics::RunMetrics metrics(sc.target_q_BN);
-  metrics.start(sample_of(model, state, 0.0));
+  metrics.start(sample_of(model, state, mws, 0.0));
   TruthCsv csv(ctx.opts.out, model.wheel_count);
-  csv.row(sample_of(model, state, 0.0), make_truth(model, state, 0, 0), 0.0,
+  csv.row(sample_of(model, state, mws, 0.0), make_truth(model, state, mws, 0, 0), 0.0,
           metrics.attitude_error_deg(state.q_BN));
   uint64_t late_ticks = 0;
   const int64_t wall0 = node::monotonic_ns();
@@ -167,26 +188,31 @@ int run(node::NodeContext& ctx) {
     while (jet_effects.take(j)) {
       if (!jets.offer(j.thruster, j.tick, j, lockstep, tick)) ctx.health->count_warning();
     }
+    msg::GimbalEffect g{};
+    while (gimbal_effects.take(g)) {
+      if (!gimbals.offer(g.joint, g.tick, g, lockstep, tick)) ctx.health->count_warning();
+    }
   };
-  msg::TruthState t_now = make_truth(model, state, 0, 0);
+  msg::TruthState t_now{};
 
   for (uint64_t k = 0;; ++k) {
     const int64_t t_ns = static_cast<int64_t>(k) * sc.time.control_period_ns;
     const bool end = k == sc.ticks;
-    t_now = make_truth(model, state, k, t_ns);
+    t_now = make_truth(model, state, mws, k, t_ns);
     if (!clock.write({t_ns, k, end}) || !truth.write(t_now)) ctx.health->count_error();
     if (end || node::stop_requested()) break;
 
     if (lockstep) {
       const int64_t give_up = node::monotonic_ns() + 10'000'000'000;
       take_effects(k);
-      while (!wheels.complete(k) || !jets.complete(k)) {
+      while (!wheels.complete(k) || !jets.complete(k) || !gimbals.complete(k)) {
         if (node::stop_requested()) return 0;
         if (node::monotonic_ns() > give_up) {
           spdlog::error("lockstep stalled at tick {} after 10 s: no effect from wheel(s) [{}], "
-                        "thruster(s) [{}]", k,
+                        "thruster(s) [{}], joint(s) [{}]", k,
                         wheels.missing(k, [&](std::size_t i) { return craft.wheels[i].name; }),
-                        jets.missing(k, [&](std::size_t i) { return craft.thrusters[i].name; }));
+                        jets.missing(k, [&](std::size_t i) { return craft.thrusters[i].name; }),
+                        gimbals.missing(k, [&](std::size_t i) { return model.joint_names[i]; }));
           return 1;
         }
         (void)ws.wait(std::chrono::milliseconds(50));
@@ -199,48 +225,60 @@ int run(node::NodeContext& ctx) {
       take_effects(k);
     }
 
-    dynamics::GyrostatInput input;
+    multibody::MultibodyInput input;
     for (std::size_t w : driven_wheels) {
       const double tau = wheels.has(w) ? wheels.value(w).torque_Nm : 0.0;
       input.wheel_torque_Nm[w] = std::isfinite(tau) ? tau : 0.0;
     }
+    for (std::size_t j : driven_joints) {
+      const double tau = gimbals.has(j) ? gimbals.value(j).torque_Nm : 0.0;
+      input.joint_torque_Nm[j] = std::isfinite(tau) ? tau : 0.0;
+    }
+    // Each jet's torque about the system centre of mass this tick (it moves with the antennas).
+    const Eigen::Vector3d com_B = multibody::composite_body(model, state, mws).com_B_m;
+    std::array<double, msg::kMaxThrusters> jet_torque_Nm{};
+    for (std::size_t i : driven_thrusters) jet_torque_Nm[i] = craft.thrusters[i].torque_B_Nm(com_B).norm();
     Eigen::Vector3d ext_impulse_N = Eigen::Vector3d::Zero();
     double jet_impulse = 0.0;
     for (int j = 0; j < sc.time.steps_per_tick; ++j) {
       // Each valve is open from the start of the tick for its on-time: in a physics step the
       // jet acts for the fraction of the step that overlaps its opening.
       const double t0 = dt * j;
-      input.tau_ext_B.setZero();
+      Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();
       for (std::size_t i : driven_thrusters) {
+        input.thrust_N[i] = 0.0;
         if (!jets.has(i)) continue;
         const auto& e = jets.value(i);
         const double on = std::isfinite(e.on_time_s) ? e.on_time_s : 0.0;
         const double frac = std::clamp((on - t0) / dt, 0.0, 1.0);
         if (frac <= 0.0) continue;
-        const Eigen::Vector3d tau = jet_torque_B[i] * (std::isfinite(e.thrust_N) ? e.thrust_N : 0.0);
-        input.tau_ext_B += frac * tau;
-        jet_impulse += frac * dt * tau.norm();
+        const double thrust = std::isfinite(e.thrust_N) ? std::max(e.thrust_N, 0.0) : 0.0;
+        input.thrust_N[i] = frac * thrust;
+        tau_B += craft.thrusters[i].torque_B_Nm(com_B) * (input.thrust_N[i] / craft.thrusters[i].thrust_N);
+        jet_impulse += frac * dt * jet_torque_Nm[i] * thrust / craft.thrusters[i].thrust_N;
       }
       const Eigen::Quaterniond q0 = state.q_BN;
-      dynamics::step(model, state, input, dt);
-      if (input.tau_ext_B.squaredNorm() > 0.0) {
+      multibody::step(model, state, input, dt, mws);
+      if (tau_B.squaredNorm() > 0.0) {
         // External impulse in N over the step, attitude taken at the step's midpoint.
-        ext_impulse_N += q0.slerp(0.5, state.q_BN) * input.tau_ext_B * dt;
+        ext_impulse_N += q0.slerp(0.5, state.q_BN) * tau_B * dt;
       }
     }
-    auto x = sample_of(model, state, static_cast<double>(t_ns + sc.time.control_period_ns) * 1e-9);
+    auto x = sample_of(model, state, mws, static_cast<double>(t_ns + sc.time.control_period_ns) * 1e-9);
     x.ext_impulse_N = ext_impulse_N;
     x.jet_impulse_Nms = jet_impulse;
     metrics.observe(x);
-    csv.row(x, make_truth(model, state, k + 1, 0), metrics.jet_impulse_Nms(), metrics.attitude_error_deg(state.q_BN));
+    csv.row(x, make_truth(model, state, mws, k + 1, 0), metrics.jet_impulse_Nms(),
+            metrics.attitude_error_deg(state.q_BN));
   }
 
   const double wall_s = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
   metrics.write(ctx.metrics, wall_s);
   ctx.metrics.counter("ticks", static_cast<double>(sc.ticks));
   ctx.metrics.counter("wall_time_s", wall_s);
-  ctx.metrics.counter("stale_effects", static_cast<double>(wheels.stale() + jets.stale()));
-  ctx.metrics.counter("unknown_effects", static_cast<double>(wheels.unknown() + jets.unknown()));
+  ctx.metrics.counter("stale_effects", static_cast<double>(wheels.stale() + jets.stale() + gimbals.stale()));
+  ctx.metrics.counter("unknown_effects",
+                      static_cast<double>(wheels.unknown() + jets.unknown() + gimbals.unknown()));
   ctx.metrics.counter("late_ticks", static_cast<double>(late_ticks));
   spdlog::info("done: rate {:.3e} rad/s at the end, {:.1f} s wall", state.omega_BN_B.norm(), wall_s);
   return 0;

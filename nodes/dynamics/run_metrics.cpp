@@ -31,6 +31,7 @@ void RunMetrics::observe(const TickSample& s) {
     // Momentum in the body frame when firing starts (state at the start of this tick).
     const Eigen::Vector3d p = last_.H_B;
     l1_over_l2_ = p.norm() > 0.0 ? p.lpNorm<1>() / p.norm() : 1.0;
+    l1_at_firing_Nms_ = p.lpNorm<1>();
   }
   jet_impulse_ += s.jet_impulse_Nms;
   max_rate_ = std::max(max_rate_, s.omega_BN_B.norm());
@@ -58,7 +59,14 @@ void RunMetrics::write(node::MetricsFile& m, double wall_s) const {
   m.metric("momentum_removed_Nms", removed);
   m.metric("jet_impulse_Nms", jet_impulse_);
   if (jet_impulse_ > 0.0) m.metric("jet_efficiency", removed / jet_impulse_);
-  if (l1_over_l2_) m.metric("l1_over_l2", *l1_over_l2_);
+  if (l1_over_l2_) {
+    // ||p||_1 / ||p||_2 of the body-frame momentum when firing starts: the fuel ratio a set of
+    // pure +-x, +-y, +-z jets needs against one jet aligned with p. The impulse such a set
+    // delivers is bounded below by ||p||_1.
+    m.metric("l1_over_l2", *l1_over_l2_);
+    m.metric("l1_bound_Nms", l1_at_firing_Nms_);
+    if (l1_at_firing_Nms_ > 0.0) m.metric("jet_impulse_over_l1_bound", jet_impulse_ / l1_at_firing_Nms_);
+  }
   // Body and rotors exchange momentum; with no external impulse what one loses the other takes.
   const Eigen::Vector3d d_body = last_.body_H_N - first_.body_H_N;
   const Eigen::Vector3d d_wheels = (last_.H_N - last_.body_H_N) - (first_.H_N - first_.body_H_N);

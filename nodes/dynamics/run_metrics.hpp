@@ -53,6 +53,7 @@ class RunMetrics {
   double max_drift_ = 0.0;
   double jet_impulse_ = 0.0;
   std::optional<double> l1_over_l2_;
+  double l1_at_firing_Nms_ = 0.0;
   std::optional<double> settled_since_;
   double max_rate_ = 0.0;
 };

@@ -16,6 +16,7 @@
 #include "bus/can/sim_bus.hpp"
 #include "bus/dds/dds.hpp"
 #include "bus/dds/topics.hpp"
+#include "nodes/adcs/law_factory.hpp"
 #include "nodes/common/yaml_reader.hpp"
 #include "nodes/hil/supervisor.hpp"
 
@@ -120,6 +121,16 @@ int run_scenario(const RunOptions& opts) {
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "hil run: %s\n", e.what());
     return kExitBadInput;
+  }
+  // The flight software's law is built from configuration too: check it here, so a bad
+  // parameter stops the run before any node starts.
+  for (const auto* n : sc.nodes_of(config::NodeType::adcs)) {
+    try {
+      (void)adcs::make_law(sc, *n);
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "hil run: %s\n", e.what());
+      return kExitBadInput;
+    }
   }
   std::string can_spec;
   try {
@@ -233,6 +244,11 @@ int run_scenario(const RunOptions& opts) {
       } else {
         std::vector<std::string> a{"--bus", bus_name, "--metrics",
                                    std::filesystem::absolute(out / "nodes" / "canbus.json").string()};
+        // In lockstep wall time means nothing to the bus: load is over the sim duration.
+        if (sc.time.mode == config::TimeMode::lockstep) {
+          a.push_back("--load-over-s");
+          a.push_back(std::to_string(sc.duration_s));
+        }
         if (!opts.log_level.empty()) {
           a.push_back("--log-level");
           a.push_back(opts.log_level);

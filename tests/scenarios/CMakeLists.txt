@@ -1,0 +1,26 @@
+# Every shipped scenario through the whole process stack: `hil run` exits 0 only when all of the
+# scenario's pass criteria hold and every node exited 0. One DDS domain per scenario so they can
+# run in parallel; runs land in <build>/scenario-runs/NAME (summary.json, plots, logs).
+set(HIL_SCENARIOS
+  two_wheel_damping
+  zhang_hao_damping
+  zhang_hao_damping_6jet
+  zhang_hao_yaw90
+)
+set(domain 60)
+foreach(s IN LISTS HIL_SCENARIOS)
+  add_test(NAME scenario.${s}
+    COMMAND hil run ${HIL_SOURCE_DIR}/config/scenarios/${s}.yaml
+            --out ${CMAKE_BINARY_DIR}/scenario-runs/${s} --domain ${domain} --no-progress)
+  set_tests_properties(scenario.${s} PROPERTIES LABELS scenario TIMEOUT 600)
+  math(EXPR domain "${domain} + 1")
+endforeach()
+
+# The fuel comparison of seed 001: six jets against the single jet after both runs.
+add_test(NAME scenario.zhang_hao_fuel_ratio
+  COMMAND hil compare ${CMAKE_BINARY_DIR}/scenario-runs/zhang_hao_damping
+          ${CMAKE_BINARY_DIR}/scenario-runs/zhang_hao_damping_6jet
+          --plot ${CMAKE_BINARY_DIR}/scenario-runs/zhang_hao_jet_impulse.png)
+set_tests_properties(scenario.zhang_hao_fuel_ratio PROPERTIES LABELS scenario
+  DEPENDS "scenario.zhang_hao_damping;scenario.zhang_hao_damping_6jet"
+  PASS_REGULAR_EXPRESSION "fuel ratio zhang_hao_damping_6jet / zhang_hao_damping")
