@@ -8,7 +8,7 @@ hil_set_warnings(hil_adcs)
 # The law factory: builds the scenario's law from configuration (what the node runs).
 add_library(hil_adcs_laws STATIC law_factory.cpp)
 add_library(hil::adcs_laws ALIAS hil_adcs_laws)
-target_link_libraries(hil_adcs_laws PUBLIC hil::adcs hil::adcs_zhang_hao hil::config)
+target_link_libraries(hil_adcs_laws PUBLIC hil::adcs hil::adcs_zhang_hao hil::adcs_gou_li hil::config)
 hil_set_warnings(hil_adcs_laws)
 
 add_executable(hil-adcs main.cpp)

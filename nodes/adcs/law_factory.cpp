@@ -5,6 +5,9 @@
 #include <vector>
 
 #include "nodes/adcs/damping_law.hpp"
+#include "nodes/adcs/gou_li/pid_feedforward.hpp"
+#include "nodes/adcs/gou_li/slew_profile.hpp"
+#include "nodes/adcs/gou_li/three_body_model.hpp"
 #include "nodes/adcs/zhang_hao/controller.hpp"
 #include "nodes/common/yaml_reader.hpp"
 
@@ -140,6 +143,114 @@ std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const conf
   }
 }
 
+/// Seed 000: PID + feedforward (eq. 13) on all 7 DOF of the three-body satellite, tracking the
+/// Fig. 2 slews. The body torque is realised by the reaction wheels (each wheel's motor torque
+/// is minus the body torque along its axis, least squares over the wheel set), the gimbal
+/// torques by the gimbal motors.
+class GouLiLaw final : public ControlLaw {
+ public:
+  GouLiLaw(const gou_li::ThreeBodyModel& model, const gou_li::PidFeedforwardConfig& cfg,
+           gou_li::CommandGenerator command, std::array<int, 4> joint_of_dof,
+           Eigen::MatrixXd wheel_allocation, double period_s)
+      : law_(model, cfg), command_(std::move(command)), joint_of_dof_(joint_of_dof),
+        allocation_(std::move(wheel_allocation)), period_s_(period_s) {}
+  [[nodiscard]] LawNeeds needs() const noexcept override { return {true, false, true}; }
+  void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
+    if (!in.omega_valid || !in.q_valid || !in.joints_valid) return;
+    gou_li::GeneralizedSetpoint cmd;
+    command_.sample(static_cast<double>(in.t_ns) * 1e-9, cmd);
+    gou_li::GeneralizedMeasurement meas;
+    // Body angles: the rotation vector of q_BN, the paper's small attitude angles.
+    const Eigen::AngleAxisd aa(in.q_BN);
+    meas.q_rad.head<3>() = aa.angle() * aa.axis();
+    meas.qd_rad_s.head<3>() = in.omega_BN_B;
+    for (std::size_t d = 0; d < 4; ++d) {
+      const auto j = static_cast<std::size_t>(joint_of_dof_[d]);
+      meas.q_rad[static_cast<Eigen::Index>(3 + d)] = in.joint_angle_rad[j];
+      meas.qd_rad_s[static_cast<Eigen::Index>(3 + d)] = in.joint_rate_rad_s[j];
+    }
+    const auto o = law_.update(state_, cmd, meas, period_s_);
+    if (o.status != gou_li::ControlStatus::kOk) {
+      ++bad_;
+      return;
+    }
+    const Eigen::VectorXd tau_w = allocation_ * o.torque_body_B_Nm();
+    for (Eigen::Index i = 0; i < tau_w.size(); ++i) out.wheel_torque_Nm[static_cast<std::size_t>(i)] = tau_w[i];
+    const Eigen::Vector4d g = o.gimbal_torque_Nm();
+    for (std::size_t d = 0; d < 4; ++d) out.joint_torque_Nm[static_cast<std::size_t>(joint_of_dof_[d])] = g[static_cast<Eigen::Index>(d)];
+  }
+  [[nodiscard]] std::string_view mode() const noexcept override { return "tracking"; }
+
+ private:
+  gou_li::PidFeedforwardLaw law_;
+  gou_li::PidFeedforwardState state_;
+  gou_li::CommandGenerator command_;
+  std::array<int, 4> joint_of_dof_;
+  Eigen::MatrixXd allocation_;
+  double period_s_;
+  uint64_t bad_ = 0;
+};
+
+std::unique_ptr<ControlLaw> make_gou_li(const config::Scenario& s, const config::NodeEntry& n) {
+  const auto& sc = s.spacecraft;
+  const std::string where = s.file.string() + ": adcs law gou_li: ";
+  const int ax = sc.appendage_index("antenna_x"), az = sc.appendage_index("antenna_z");
+  if (ax < 0 || az < 0) throw config::ConfigError(where + "needs appendages antenna_x and antenna_z");
+  std::array<int, 4> joint_of_dof{};
+  const char* names[4] = {"alpha_x", "beta_x", "alpha_z", "beta_z"};
+  for (std::size_t d = 0; d < 4; ++d) {
+    joint_of_dof[d] = sc.joint_index(names[d]);
+    if (joint_of_dof[d] < 0) throw config::ConfigError(where + "needs a joint named " + names[d]);
+  }
+  if (sc.wheels.empty()) throw config::ConfigError(where + "needs reaction wheels for the body torque");
+  gou_li::ThreeBodyParams p;
+  p.body = {sc.mass_kg, sc.com_B_m, sc.inertia_B_kg_m2};
+  const auto& a = sc.appendages[static_cast<std::size_t>(ax)];
+  const auto& z = sc.appendages[static_cast<std::size_t>(az)];
+  p.antenna_x = {a.mass_kg, a.com_m, a.inertia_kg_m2};
+  p.antenna_z = {z.mass_kg, z.com_m, z.inertia_kg_m2};
+  p.r_PxO_B_m = a.mount_m;
+  p.r_PzO_B_m = z.mount_m;
+  p.dcm_B_Ax0 = a.mount_dcm_PM;
+  p.dcm_B_Az0 = z.mount_dcm_PM;
+  try {
+    const gou_li::ThreeBodyModel model(p);
+    gou_li::GainDesign design;
+    design.body_bandwidth_rad_s = n.adcs.body_bandwidth_rad_s;
+    design.antenna_bandwidth_rad_s = n.adcs.antenna_bandwidth_rad_s;
+    design.body_torque_limit_Nm = sc.wheels.front().max_torque_Nm;
+    double gimbal_limit = 1e9;
+    for (int j : joint_of_dof) {
+      gimbal_limit = std::min(gimbal_limit, [&] {
+        for (const auto& ap : sc.appendages) {
+          for (std::size_t k = 0; k < ap.joints.size(); ++k) {
+            if (static_cast<int>(ap.first_joint + k) == j) return ap.joints[k].max_torque_Nm;
+          }
+        }
+        return 1e9;
+      }());
+    }
+    design.gimbal_torque_limit_Nm = gimbal_limit;
+    gou_li::PidFeedforwardConfig cfg;
+    const auto model_kind = n.adcs.feedforward_model == "full" ? gou_li::InertiaModel::kFull
+                                                               : gou_li::InertiaModel::kSimplified;
+    cfg.axes = gou_li::design_gains(gou_li::nominal_axis_inertia(model, gou_li::Vector7d::Zero(), model_kind), design);
+    cfg.feedforward = n.adcs.feedforward == "off"        ? gou_li::Feedforward::kOff
+                      : n.adcs.feedforward == "diagonal" ? gou_li::Feedforward::kDiagonal
+                                                         : gou_li::Feedforward::kFull;
+    cfg.feedforward_model = model_kind;
+    // Wheels: sum_i tau_i a_i = -tau_B (the body feels minus the motor torque), least squares.
+    Eigen::MatrixXd A(3, static_cast<Eigen::Index>(sc.wheels.size()));
+    for (std::size_t i = 0; i < sc.wheels.size(); ++i) A.col(static_cast<Eigen::Index>(i)) = sc.wheels[i].axis_B;
+    const Eigen::MatrixXd alloc = -A.completeOrthogonalDecomposition().pseudoInverse();
+    return std::make_unique<GouLiLaw>(model, cfg, gou_li::CommandGenerator(gou_li::paper_section3_command()),
+                                      joint_of_dof, alloc,
+                                      static_cast<double>(s.time.control_period_ns) * 1e-9);
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(where + e.what());
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<ControlLaw> make_law(const config::Scenario& s, const config::NodeEntry& n) {
@@ -152,6 +263,7 @@ std::unique_ptr<ControlLaw> make_law(const config::Scenario& s, const config::No
     return std::make_unique<TwoWheelDampingLaw>(std::move(wheels));
   }
   if (n.adcs.law == "zhang_hao") return make_zhang_hao(s, n);
+  if (n.adcs.law == "gou_li") return make_gou_li(s, n);
   throw config::ConfigError(s.file.string() + ": unknown control law '" + n.adcs.law + "'");
 }
 

@@ -358,8 +358,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
       if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
       adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN", "sequence",
                             "jet_gain_per_s", "stop_momentum_Nms", "feedforward",
-                            "feedforward_model", "body_bandwidth_rad_s", "antenna_bandwidth_rad_s",
-                            "command"});
+                            "feedforward_model", "body_bandwidth_rad_s", "antenna_bandwidth_rad_s"});
       const YamlReader law = adcs_cfg->at("law");
       n.adcs.law = law.as_string();
       auto one_of = [](const YamlReader& v, std::initializer_list<const char*> known) {

@@ -8,6 +8,6 @@ target_include_directories(hil_dynamics PUBLIC ${HIL_SOURCE_DIR})
 target_link_libraries(hil_dynamics PUBLIC hil::config Eigen3::Eigen)
 hil_set_warnings(hil_dynamics)
 
-add_executable(hil-dynamics main.cpp run_metrics.cpp)
-target_link_libraries(hil-dynamics PRIVATE hil::multibody hil::node_runtime)
+add_executable(hil-dynamics main.cpp run_metrics.cpp tracking_metrics.cpp)
+target_link_libraries(hil-dynamics PRIVATE hil::multibody hil::adcs_gou_li hil::node_runtime)
 hil_set_warnings(hil-dynamics)

@@ -14,6 +14,7 @@
 #include "nodes/dynamics/effect_inputs.hpp"
 #include "nodes/dynamics/multibody/multibody.hpp"
 #include "nodes/dynamics/run_metrics.hpp"
+#include "nodes/dynamics/tracking_metrics.hpp"
 
 using namespace hil;
 
@@ -175,6 +176,20 @@ int run(node::NodeContext& ctx) {
   TruthCsv csv(ctx.opts.out, model.wheel_count);
   csv.row(sample_of(model, state, mws, 0.0), make_truth(model, state, mws, 0, 0), 0.0,
           metrics.attitude_error_deg(state.q_BN));
+  // Antenna tracking against the Fig. 2 command, when the flight software flies it.
+  std::unique_ptr<dynamics::TrackingMetrics> tracking;
+  for (const auto* n : sc.nodes_of(config::NodeType::adcs)) {
+    if (n->adcs.law != "gou_li") continue;
+    std::array<int, 4> jd{craft.joint_index("alpha_x"), craft.joint_index("beta_x"),
+                          craft.joint_index("alpha_z"), craft.joint_index("beta_z")};
+    tracking = std::make_unique<dynamics::TrackingMetrics>(jd, ctx.opts.out);
+  }
+  auto observe_tracking = [&](double t_s) {
+    if (!tracking) return;
+    const Eigen::AngleAxisd aa(state.q_BN);
+    tracking->observe(t_s, aa.angle() * aa.axis(), state.joint_angle_rad.data());
+  };
+  observe_tracking(0.0);
   uint64_t late_ticks = 0;
   const int64_t wall0 = node::monotonic_ns();
   const double wall_period = static_cast<double>(sc.time.control_period_ns) / sc.time.time_scale;
@@ -268,12 +283,14 @@ int run(node::NodeContext& ctx) {
     x.ext_impulse_N = ext_impulse_N;
     x.jet_impulse_Nms = jet_impulse;
     metrics.observe(x);
+    observe_tracking(x.t_s);
     csv.row(x, make_truth(model, state, mws, k + 1, 0), metrics.jet_impulse_Nms(),
             metrics.attitude_error_deg(state.q_BN));
   }
 
   const double wall_s = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
   metrics.write(ctx.metrics, wall_s);
+  if (tracking) tracking->write(ctx.metrics);
   ctx.metrics.counter("ticks", static_cast<double>(sc.ticks));
   ctx.metrics.counter("wall_time_s", wall_s);
   ctx.metrics.counter("stale_effects", static_cast<double>(wheels.stale() + jets.stale() + gimbals.stale()));

@@ -108,6 +108,17 @@ int compare_summaries(const std::vector<std::filesystem::path>& files, std::ostr
           << std::setprecision(3) << 100.0 * (j / j0 - 1.0) << " % more)\n";
     }
   }
+  // Tracking (seed 000): how much each run's errors differ from the first's — with the
+  // feedforward run first, the feedforward's gain.
+  for (const char* key : {"max_tracking_error_deg", "max_attitude_error_deg", "rms_tracking_error_deg"}) {
+    if (!m0.contains(key) || !(m0[key].get<double>() > 0.0)) continue;
+    for (std::size_t i = 1; i < runs.size(); ++i) {
+      const auto& m = runs[i]["metrics"];
+      if (!m.contains(key)) continue;
+      out << key << " ratio " << fmt(runs[i]["scenario"]) << " / " << fmt(runs[0]["scenario"]) << ": "
+          << std::setprecision(4) << m[key].get<double>() / m0[key].get<double>() << "\n";
+    }
+  }
   if (!plot.empty()) {
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,520 noenhanced\nset output '" << plot.string()

@@ -6,6 +6,8 @@ set(HIL_SCENARIOS
   zhang_hao_damping
   zhang_hao_damping_6jet
   zhang_hao_yaw90
+  gou_li_tracking
+  gou_li_tracking_no_ff
 )
 set(domain 60)
 foreach(s IN LISTS HIL_SCENARIOS)
@@ -24,3 +26,11 @@ add_test(NAME scenario.zhang_hao_fuel_ratio
 set_tests_properties(scenario.zhang_hao_fuel_ratio PROPERTIES LABELS scenario
   DEPENDS "scenario.zhang_hao_damping;scenario.zhang_hao_damping_6jet"
   PASS_REGULAR_EXPRESSION "fuel ratio zhang_hao_damping_6jet / zhang_hao_damping")
+
+# The feedforward's gain of seed 000: tracking errors without it over errors with it.
+add_test(NAME scenario.gou_li_feedforward_gain
+  COMMAND hil compare ${CMAKE_BINARY_DIR}/scenario-runs/gou_li_tracking
+          ${CMAKE_BINARY_DIR}/scenario-runs/gou_li_tracking_no_ff)
+set_tests_properties(scenario.gou_li_feedforward_gain PROPERTIES LABELS scenario
+  DEPENDS "scenario.gou_li_tracking;scenario.gou_li_tracking_no_ff"
+  PASS_REGULAR_EXPRESSION "max_tracking_error_deg ratio gou_li_tracking_no_ff / gou_li_tracking")
