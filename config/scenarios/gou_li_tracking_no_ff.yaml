@@ -25,6 +25,14 @@ adcs:
   feedforward_model: simplified
   body_bandwidth_rad_s: 0.6
   antenna_bandwidth_rad_s: 3.0
+  # The Fig. 2 command (the paper prints no amplitudes: 60 deg at 2 deg/s, 0.2 deg/s^2 chosen).
+  # Z antenna: accelerate 10 s, cruise 20 s, decelerate 10 s; X antenna: the same without the
+  # constant-rate segment. The body holds zero attitude (unlisted DOFs hold 0).
+  command:
+    - {dof: alpha_z, start_time_s: 10, total_angle_deg: 60, max_rate_deg_s: 2, accel_deg_s2: 0.2}
+    - {dof: beta_z, start_time_s: 10, total_angle_deg: 60, max_rate_deg_s: 2, accel_deg_s2: 0.2}
+    - {dof: alpha_x, start_time_s: 10, total_angle_deg: 60, max_rate_deg_s: 2, accel_deg_s2: 0.2, shape: without_cruise}
+    - {dof: beta_x, start_time_s: 10, total_angle_deg: 60, max_rate_deg_s: 2, accel_deg_s2: 0.2, shape: without_cruise}
 nodes:
   - {name: dynamics, type: dynamics}
   - {name: sensors, type: sensors}

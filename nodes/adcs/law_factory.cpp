@@ -243,7 +243,7 @@ std::unique_ptr<ControlLaw> make_gou_li(const config::Scenario& s, const config:
     Eigen::MatrixXd A(3, static_cast<Eigen::Index>(sc.wheels.size()));
     for (std::size_t i = 0; i < sc.wheels.size(); ++i) A.col(static_cast<Eigen::Index>(i)) = sc.wheels[i].axis_B;
     const Eigen::MatrixXd alloc = -A.completeOrthogonalDecomposition().pseudoInverse();
-    return std::make_unique<GouLiLaw>(model, cfg, gou_li::CommandGenerator(gou_li::paper_section3_command()),
+    return std::make_unique<GouLiLaw>(model, cfg, make_gou_li_command(s, n.adcs),
                                       joint_of_dof, alloc,
                                       static_cast<double>(s.time.control_period_ns) * 1e-9);
   } catch (const std::invalid_argument& e) {
@@ -252,6 +252,29 @@ std::unique_ptr<ControlLaw> make_gou_li(const config::Scenario& s, const config:
 }
 
 }  // namespace
+
+gou_li::CommandGenerator make_gou_li_command(const config::Scenario& s, const config::AdcsParams& a) {
+  if (a.command.empty()) return gou_li::CommandGenerator(gou_li::paper_section3_command());
+  std::array<gou_li::SlewParams, 7> axes{};
+  for (auto& x : axes) x.total_angle_rad = 0.0;  // unlisted DOFs hold zero
+  try {
+    for (const auto& c : a.command) {
+      gou_li::SlewParams p;
+      p.start_time_s = c.start_time_s;
+      p.start_angle_rad = c.start_angle_rad;
+      p.total_angle_rad = c.total_angle_rad;
+      p.max_rate_rad_s = c.max_rate_rad_s;
+      p.accel_rad_s2 = c.accel_rad_s2;
+      p.corner_time_s = c.corner_time_s;
+      if (c.shape == "without_cruise") p = gou_li::without_cruise(p);
+      if (c.shape == "triangular") p = gou_li::triangular(p);
+      axes[static_cast<std::size_t>(c.dof_index)] = p;
+    }
+    return gou_li::CommandGenerator(axes);
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(s.file.string() + ": adcs.command: " + e.what());
+  }
+}
 
 std::unique_ptr<ControlLaw> make_law(const config::Scenario& s, const config::NodeEntry& n) {
   const auto& sc = s.spacecraft;

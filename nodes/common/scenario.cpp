@@ -358,7 +358,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
       if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
       adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN", "sequence",
                             "jet_gain_per_s", "stop_momentum_Nms", "feedforward",
-                            "feedforward_model", "body_bandwidth_rad_s", "antenna_bandwidth_rad_s"});
+                            "feedforward_model", "body_bandwidth_rad_s", "antenna_bandwidth_rad_s",
+                            "command"});
       const YamlReader law = adcs_cfg->at("law");
       n.adcs.law = law.as_string();
       auto one_of = [](const YamlReader& v, std::initializer_list<const char*> known) {
@@ -385,6 +386,30 @@ Scenario load_scenario(const std::filesystem::path& file) {
       if (auto v = adcs_cfg->find("feedforward_model")) n.adcs.feedforward_model = one_of(*v, {"simplified", "full"});
       if (auto v = adcs_cfg->find("body_bandwidth_rad_s")) n.adcs.body_bandwidth_rad_s = positive(*v);
       if (auto v = adcs_cfg->find("antenna_bandwidth_rad_s")) n.adcs.antenna_bandwidth_rad_s = positive(*v);
+      if (auto cmd = adcs_cfg->find("command")) {
+        static const char* kDofs[7] = {"phi", "theta", "psi", "alpha_x", "beta_x", "alpha_z", "beta_z"};
+        std::set<std::string> seen;
+        for (const auto& c : cmd->elements()) {
+          c.check_keys({"dof", "start_time_s", "start_angle_deg", "total_angle_deg",
+                        "max_rate_deg_s", "accel_deg_s2", "corner_time_s", "shape"});
+          SlewConfig sl;
+          const YamlReader dof = c.at("dof");
+          sl.dof = one_of(dof, {"phi", "theta", "psi", "alpha_x", "beta_x", "alpha_z", "beta_z"});
+          if (!seen.insert(sl.dof).second) throw dof.error("dof '" + sl.dof + "' given twice");
+          for (int i = 0; i < 7; ++i) {
+            if (sl.dof == kDofs[i]) sl.dof_index = i;
+          }
+          sl.start_time_s = c.get_double("start_time_s", 0.0);
+          sl.start_angle_rad = c.get_double("start_angle_deg", 0.0) * kDeg;
+          sl.total_angle_rad = c.get_double("total_angle_deg") * kDeg;
+          sl.max_rate_rad_s = positive(c.at("max_rate_deg_s")) * kDeg;
+          sl.accel_rad_s2 = positive(c.at("accel_deg_s2")) * kDeg;
+          sl.corner_time_s = c.get_double("corner_time_s", 0.0);
+          if (sl.corner_time_s < 0.0) throw c.at("corner_time_s").error("must be >= 0");
+          if (auto sh = c.find("shape")) sl.shape = one_of(*sh, {"trapezoid", "without_cruise", "triangular"});
+          n.adcs.command.push_back(sl);
+        }
+      }
       if (n.adcs.law == "zhang_hao" && n.adcs.sequence == "maneuver" && !s.target_q_BN) {
         throw adcs_cfg->error("sequence 'maneuver' needs adcs.target_q_BN");
       }

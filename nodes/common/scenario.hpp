@@ -51,6 +51,20 @@ struct SensorsParams {
   uint64_t seed = 1;              ///< noise generator seed
 };
 
+/// One degree of freedom's slew of the seed 000 command (Fig. 2): accelerate, cruise,
+/// decelerate. dof: phi | theta | psi | alpha_x | beta_x | alpha_z | beta_z.
+struct SlewConfig {
+  std::string dof;
+  int dof_index = 0;               ///< 0..6 in the order above
+  double start_time_s = 0.0;       ///< [s]
+  double start_angle_rad = 0.0;    ///< [rad] held before the start
+  double total_angle_rad = 0.0;    ///< [rad] signed travel
+  double max_rate_rad_s = 0.0;     ///< [rad/s] cruise rate, > 0
+  double accel_rad_s2 = 0.0;       ///< [rad/s^2] > 0
+  double corner_time_s = 0.0;      ///< [s] jerk ramp at the corners, >= 0
+  std::string shape = "trapezoid"; ///< trapezoid | without_cruise (Fig. 2 minus the cruise) | triangular
+};
+
 struct AdcsParams {
   /// two_wheel_damping (eq. 16 alone) | zhang_hao (seed 001 mode logic) | gou_li (seed 000)
   std::string law = "two_wheel_damping";
@@ -65,6 +79,8 @@ struct AdcsParams {
   std::string feedforward_model = "simplified";
   double body_bandwidth_rad_s = 0.3;
   double antenna_bandwidth_rad_s = 3.0;
+  /// gou_li: the command, per DOF (unlisted DOFs hold 0). Empty: the paper's section 3 command.
+  std::vector<SlewConfig> command;
 };
 
 enum class DeviceKind { reaction_wheel, thruster_valve, gimbal_motor };

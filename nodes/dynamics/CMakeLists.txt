@@ -9,5 +9,5 @@ target_link_libraries(hil_dynamics PUBLIC hil::config Eigen3::Eigen)
 hil_set_warnings(hil_dynamics)
 
 add_executable(hil-dynamics main.cpp run_metrics.cpp tracking_metrics.cpp)
-target_link_libraries(hil-dynamics PRIVATE hil::multibody hil::adcs_gou_li hil::node_runtime)
+target_link_libraries(hil-dynamics PRIVATE hil::multibody hil::adcs_laws hil::node_runtime)
 hil_set_warnings(hil-dynamics)

@@ -14,6 +14,7 @@
 #include "nodes/dynamics/effect_inputs.hpp"
 #include "nodes/dynamics/multibody/multibody.hpp"
 #include "nodes/dynamics/run_metrics.hpp"
+#include "nodes/adcs/law_factory.hpp"
 #include "nodes/dynamics/tracking_metrics.hpp"
 
 using namespace hil;
@@ -182,7 +183,8 @@ int run(node::NodeContext& ctx) {
     if (n->adcs.law != "gou_li") continue;
     std::array<int, 4> jd{craft.joint_index("alpha_x"), craft.joint_index("beta_x"),
                           craft.joint_index("alpha_z"), craft.joint_index("beta_z")};
-    tracking = std::make_unique<dynamics::TrackingMetrics>(jd, ctx.opts.out);
+    tracking = std::make_unique<dynamics::TrackingMetrics>(adcs::make_gou_li_command(sc, n->adcs), jd,
+                                                           ctx.opts.out);
   }
   auto observe_tracking = [&](double t_s) {
     if (!tracking) return;

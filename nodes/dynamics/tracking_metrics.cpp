@@ -10,8 +10,9 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 const char* kDofNames[7] = {"phi", "theta", "psi", "alpha_x", "beta_x", "alpha_z", "beta_z"};
 }  // namespace
 
-TrackingMetrics::TrackingMetrics(std::array<int, 4> joint_of_dof, const std::filesystem::path& out)
-    : command_(adcs::gou_li::paper_section3_command()), joint_of_dof_(joint_of_dof) {
+TrackingMetrics::TrackingMetrics(adcs::gou_li::CommandGenerator command,
+                                 std::array<int, 4> joint_of_dof, const std::filesystem::path& out)
+    : command_(std::move(command)), joint_of_dof_(joint_of_dof) {
   if (out.empty()) return;
   csv_ = std::fopen((out / "tracking.csv").c_str(), "w");
   if (!csv_) return;

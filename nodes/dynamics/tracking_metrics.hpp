@@ -18,7 +18,8 @@ namespace hil::dynamics {
 class TrackingMetrics {
  public:
   /// joint_of_dof: spacecraft joint index of alpha_x, beta_x, alpha_z, beta_z.
-  TrackingMetrics(std::array<int, 4> joint_of_dof, const std::filesystem::path& out);
+  TrackingMetrics(adcs::gou_li::CommandGenerator command, std::array<int, 4> joint_of_dof,
+                  const std::filesystem::path& out);
   ~TrackingMetrics();
   TrackingMetrics(const TrackingMetrics&) = delete;
   TrackingMetrics& operator=(const TrackingMetrics&) = delete;

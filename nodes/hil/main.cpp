@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
                       "Wall-clock limit in seconds (default: 120 + 2 x the scenario's wall duration)");
   cmd_run->add_flag("!--no-progress", run.progress, "Do not print progress lines");
   cmd_run->add_flag("!--no-plots", run.plots, "Do not write PNG plots into OUT/plots (needs gnuplot)");
+  cmd_run->add_option("--baseline", run.baseline,
+                      "Another run (summary.json or its out dir): record in this summary the ratio "
+                      "baseline / this run of every error and jet-impulse metric both have");
 
   std::vector<std::filesystem::path> compare_files;
   std::filesystem::path compare_plot;

@@ -396,6 +396,24 @@ int run_scenario(const RunOptions& opts) {
                          {"time_mode", sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
   if (!failure.empty()) summary["failure"] = failure;
   summary["plots"] = make_plots(opts, out);
+  if (!opts.baseline.empty()) {
+    auto f = opts.baseline;
+    if (std::filesystem::is_directory(f)) f /= "summary.json";
+    const auto b = read_json(f);
+    if (!b.is_object() || !b.contains("metrics")) {
+      spdlog::warn("baseline {} is not a summary.json: no comparison", f.string());
+    } else {
+      nlohmann::json ratios = nlohmann::json::object();
+      for (const auto& [k, v] : metrics.items()) {
+        const bool compared = k.find("error_deg") != std::string::npos || k == "jet_impulse_Nms";
+        if (!compared || !v.is_number() || !b["metrics"].contains(k)) continue;
+        const double mine = v.get<double>(), theirs = b["metrics"][k].get<double>();
+        if (mine > 0.0) ratios[k] = theirs / mine;
+      }
+      summary["baseline"] = {{"scenario", b.value("scenario", "")}, {"file", f.string()},
+                             {"ratio_baseline_over_this", ratios}};
+    }
+  }
   {
     std::ofstream f(out / "summary.json");
     f << summary.dump(2) << "\n";
@@ -410,6 +428,12 @@ int run_scenario(const RunOptions& opts) {
     std::printf("  [%s] %-28s %14s %s %s\n", c["passed"].get<bool>() ? "pass" : "FAIL",
                 c["name"].get<std::string>().c_str(), value.c_str(),
                 c["op"].get<std::string>().c_str(), c["limit"].dump().c_str());
+  }
+  if (summary.contains("baseline")) {
+    for (const auto& [k, v] : summary["baseline"]["ratio_baseline_over_this"].items()) {
+      std::printf("  against %s: %s %.4g x\n", summary["baseline"]["scenario"].get<std::string>().c_str(),
+                  k.c_str(), v.get<double>());
+    }
   }
   std::printf("  summary: %s\n", (out / "summary.json").c_str());
   if (interrupted) return kExitInterrupted;

@@ -23,6 +23,9 @@ struct RunOptions {
   double timeout_s = 0.0;             ///< wall-clock limit; 0 = derived from the scenario
   bool progress = true;               ///< progress lines on stderr
   bool plots = true;                  ///< PNG plots into OUT/plots after the run
+  /// Another run's summary.json (or its out dir): the summary then carries, for every error
+  /// metric (*error_deg*) and jet_impulse_Nms both runs have, the ratio baseline / this run.
+  std::filesystem::path baseline;
   std::filesystem::path bin_dir;      ///< where the node executables are; empty = beside hil
 };
 

@@ -6,7 +6,6 @@ set(HIL_SCENARIOS
   zhang_hao_damping
   zhang_hao_damping_6jet
   zhang_hao_yaw90
-  gou_li_tracking
   gou_li_tracking_no_ff
 )
 set(domain 60)
@@ -26,6 +25,16 @@ add_test(NAME scenario.zhang_hao_fuel_ratio
 set_tests_properties(scenario.zhang_hao_fuel_ratio PROPERTIES LABELS scenario
   DEPENDS "scenario.zhang_hao_damping;scenario.zhang_hao_damping_6jet"
   PASS_REGULAR_EXPRESSION "fuel ratio zhang_hao_damping_6jet / zhang_hao_damping")
+
+# Seed 000 with feedforward, its summary naming the feedforward's gain against the PID-only run.
+add_test(NAME scenario.gou_li_tracking
+  COMMAND hil run ${HIL_SOURCE_DIR}/config/scenarios/gou_li_tracking.yaml
+          --out ${CMAKE_BINARY_DIR}/scenario-runs/gou_li_tracking --domain ${domain} --no-progress
+          --baseline ${CMAKE_BINARY_DIR}/scenario-runs/gou_li_tracking_no_ff)
+set_tests_properties(scenario.gou_li_tracking PROPERTIES LABELS scenario TIMEOUT 600
+  DEPENDS scenario.gou_li_tracking_no_ff
+  PASS_REGULAR_EXPRESSION "against gou_li_tracking_no_ff: max_tracking_error_deg")
+set_tests_properties(scenario.gou_li_tracking PROPERTIES FAIL_REGULAR_EXPRESSION "FAILED")
 
 # The feedforward's gain of seed 000: tracking errors without it over errors with it.
 add_test(NAME scenario.gou_li_feedforward_gain

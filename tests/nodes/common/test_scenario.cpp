@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <fstream>
 #include <regex>
 
 #include "nodes/common/scenario.hpp"
@@ -185,4 +186,43 @@ TEST(SpacecraftErrors, BadInertiaAndWheels) {
     EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
     EXPECT_NE(msg.find("sc.yaml"), std::string::npos) << "names no spacecraft file: " << msg;
   }
+}
+
+TEST(Scenario, GouLiCommandFromTheFile) {
+  const auto s = load_scenario(hil::test::source_path("config/scenarios/gou_li_tracking.yaml"));
+  const auto* adcs = s.node("adcs");
+  ASSERT_NE(adcs, nullptr);
+  EXPECT_EQ(adcs->adcs.law, "gou_li");
+  ASSERT_EQ(adcs->adcs.command.size(), 4u);
+  EXPECT_EQ(adcs->adcs.command[0].dof, "alpha_z");
+  EXPECT_EQ(adcs->adcs.command[0].dof_index, 5);
+  EXPECT_NEAR(adcs->adcs.command[0].total_angle_rad, 60.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_EQ(adcs->adcs.command[2].shape, "without_cruise");
+  EXPECT_EQ(s.spacecraft.joint_count(), 4u);
+}
+
+TEST(ScenarioErrors, GouLiCommandRejectsBadSlews) {
+  const std::string text = [] {
+    std::ifstream in(hil::test::source_path("config/scenarios/gou_li_tracking.yaml"));
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  auto bad = [&](const std::string& from, const std::string& to, const char* expect) {
+    std::string t = text;
+    const auto at = t.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+    t.replace(t.find("../spacecraft/"), 14, hil::test::source_path("config/spacecraft/").string());
+    TempDir dir;
+    try {
+      (void)load_scenario(dir.write("s.yaml", t));
+      ADD_FAILURE() << "loaded: " << to;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  bad("{dof: alpha_z,", "{dof: gamma_z,", "unknown value 'gamma_z'");
+  bad("{dof: beta_z,", "{dof: alpha_z,", "dof 'alpha_z' given twice");
+  bad("max_rate_deg_s: 2, accel_deg_s2: 0.2}\n    - {dof: beta_z", "max_rate_deg_s: 0, accel_deg_s2: 0.2}\n    - {dof: beta_z", "must be > 0");
+  bad("shape: without_cruise}", "shape: square}", "unknown value 'square'");
+  bad("feedforward: full", "feedforward: maybe", "unknown value 'maybe'");
 }
