@@ -258,3 +258,20 @@ TEST(HilCompare, SideBySideWithFuelRatio) {
   EXPECT_NE(slurp(dir.path() / "bad.txt").find("bad/summary.json: not a summary"), std::string::npos)
       << slurp(dir.path() / "bad.txt");
 }
+
+// Lockstep: two runs of one scenario record bit-identical telemetry, whatever the machine did
+// meanwhile (the plant never integrates a tick with another tick's device effects).
+TEST(HilRun, LockstepRunsAreBitIdentical) {
+  TempDir dir;
+  std::string csv[2];
+  for (int i = 0; i < 2; ++i) {
+    const auto out = dir.path() / ("run" + std::to_string(i));
+    auto p = spawn_hil({"run", kShort, "--out", out.string(), "--domain", std::to_string(domain_for(3 + i)),
+                        "--no-plots"},
+                       dir.path() / "hil.txt");
+    ASSERT_EQ(wait_exit(p.pid, std::chrono::seconds(240)), 0) << slurp(dir.path() / "hil.txt");
+    csv[i] = slurp(out / "truth.csv");
+  }
+  ASSERT_GT(csv[0].size(), 10000u);
+  EXPECT_TRUE(csv[0] == csv[1]) << "truth.csv differs between two lockstep runs";
+}
