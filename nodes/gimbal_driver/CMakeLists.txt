@@ -6,5 +6,5 @@ target_link_libraries(hil_gimbal_driver PUBLIC hil::bus_devices)
 hil_set_warnings(hil_gimbal_driver)
 
 add_executable(hil-gimbal-driver main.cpp)
-target_link_libraries(hil-gimbal-driver PRIVATE hil::gimbal_driver hil::bus_can hil::node_runtime)
+target_link_libraries(hil-gimbal-driver PRIVATE hil::gimbal_driver hil::device_loop)
 hil_set_warnings(hil-gimbal-driver)

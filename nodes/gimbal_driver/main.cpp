@@ -6,7 +6,7 @@
 
 #include "bus/can/channel.hpp"
 #include "bus/devices/reaction_wheel_pdo.hpp"
-#include "nodes/common/node_runtime.hpp"
+#include "nodes/common/device_loop.hpp"
 #include "nodes/gimbal_driver/gimbal_device.hpp"
 
 using namespace hil;
@@ -38,81 +38,57 @@ int run(node::NodeContext& ctx) {
   const can_filter filters[] = {{devices::rw::kSyncCobId, CAN_SFF_MASK | CAN_EFF_FLAG},
                                 {devices::gimbal::rpdo1_cob_id(p.node_id), CAN_SFF_MASK | CAN_EFF_FLAG}};
   can->set_filters(filters);
-  dds::Reader<msg::TruthState> truth(*ctx.participant);
+  node::TruthFollower truth(*ctx.participant);
   dds::Writer<msg::GimbalEffect> effect(*ctx.participant);
-  dds::WaitSet truth_ws(*ctx.participant);
-  truth_ws.attach(truth);
   std::string names;
   for (const auto& n : p.joints) names += (names.empty() ? "" : ", ") + n;
   ctx.health->publish(msg::NodeState::active, 0, "joints " + names);
   spdlog::info("gimbal motor [{}] on node id {} ({})", names, p.node_id, can->name());
 
-  msg::TruthState latest{};
-  bool have_truth = false;
-  auto drain = [&] {
-    msg::TruthState t{};
-    while (truth.take(t)) {
-      latest = t;
-      have_truth = true;
-    }
-  };
-  uint64_t tick = 0, stale_truth = 0, tx_fail = 0;
-  can::RxFrame rx{};
-  while (!node::stop_requested()) {
-    const can::Status st = can->receive(rx, 100);
-    if (st == can::Status::timeout) continue;
-    if (st == can::Status::closed) {
-      spdlog::error("CAN channel {} closed", can->name());
-      return 1;
-    }
-    if (st != can::Status::ok) {
-      ctx.health->count_error();
-      continue;
-    }
-    const auto kind = dev.on_frame(rx.frame, nullptr);
-    if (kind == gimbal_driver::GimbalMotorDevice::FrameKind::rejected) {
-      ctx.health->count_warning();
-      spdlog::warn("rejected malformed frame id 0x{:03x} dlc {}", rx.frame.can_id, rx.frame.can_dlc);
-      continue;
-    }
-    if (kind != gimbal_driver::GimbalMotorDevice::FrameKind::sync) continue;
-    drain();
-    const auto give_up = node::monotonic_ns() + 5'000'000'000;
-    while (lockstep && (!have_truth || latest.tick < tick) && !node::stop_requested() &&
-           node::monotonic_ns() < give_up) {
-      (void)truth_ws.wait(std::chrono::milliseconds(20));
-      drain();
-    }
-    if (!have_truth || latest.tick != tick) ++stale_truth;
-    std::array<double, 2> angle{};
-    for (std::size_t i = 0; i < dp.axis_count; ++i) {
-      angle[i] = latest.joint_angle_rad[static_cast<std::size_t>(p.joint_indices[i])];
-    }
-    const auto& tau = dev.apply(angle);
-    for (std::size_t i = 0; i < dp.axis_count; ++i) {
-      msg::GimbalEffect e{};
-      e.joint = static_cast<uint8_t>(p.joint_indices[i]);
-      e.tick = tick;
-      e.t_ns = static_cast<int64_t>(tick) * period;
-      e.torque_Nm = tau[i];
-      if (!effect.write(e)) ctx.health->count_error();
-    }
-    if (can->send(dev.angles_frame(angle)) != can::Status::ok ||
-        can->send(dev.applied_frame()) != can::Status::ok) {
-      ++tx_fail;
-      ctx.health->count_error();
-    }
-    ++tick;
-  }
+  using Kind = gimbal_driver::GimbalMotorDevice::FrameKind;
+  uint64_t tx_fail = 0;
+  const int rc = node::run_device_loop(
+      ctx, *can,
+      [&](const can_frame& f, uint8_t* counter) {
+        switch (dev.on_frame(f, counter)) {
+          case Kind::sync: return node::FrameVerdict::sync;
+          case Kind::rejected: return node::FrameVerdict::rejected;
+          case Kind::command: return node::FrameVerdict::handled;
+          case Kind::ignored: break;
+        }
+        return node::FrameVerdict::ignored;
+      },
+      [&](uint64_t tick) {
+        // The joint angles at this tick (the encoders read the plant).
+        const auto& t = truth.at(tick, lockstep);
+        std::array<double, 2> angle{};
+        for (std::size_t i = 0; i < dp.axis_count; ++i) {
+          angle[i] = t.joint_angle_rad[static_cast<std::size_t>(p.joint_indices[i])];
+        }
+        const auto& tau = dev.apply(angle);
+        for (std::size_t i = 0; i < dp.axis_count; ++i) {
+          msg::GimbalEffect e{};
+          e.joint = static_cast<uint8_t>(p.joint_indices[i]);
+          e.tick = tick;
+          e.t_ns = static_cast<int64_t>(tick) * period;
+          e.torque_Nm = tau[i];
+          if (!effect.write(e)) ctx.health->count_error();
+        }
+        if (can->send(dev.angles_frame(angle)) != can::Status::ok ||
+            can->send(dev.applied_frame()) != can::Status::ok) {
+          ++tx_fail;
+          ctx.health->count_error();
+        }
+      });
   const auto& c = dev.counters();
   ctx.metrics.counter("syncs", static_cast<double>(c.syncs));
   ctx.metrics.counter("commands", static_cast<double>(c.commands));
   ctx.metrics.counter("rejected_frames", static_cast<double>(c.rejected));
   ctx.metrics.counter("torque_limited", static_cast<double>(c.limited));
   ctx.metrics.counter("at_hard_stop", static_cast<double>(c.at_stop));
-  ctx.metrics.counter("stale_truth", static_cast<double>(stale_truth));
+  ctx.metrics.counter("stale_truth", static_cast<double>(truth.stale()));
   ctx.metrics.counter("tx_failures", static_cast<double>(tx_fail));
-  return 0;
+  return rc;
 }
 
 }  // namespace

@@ -6,5 +6,5 @@ target_link_libraries(hil_rw_driver PUBLIC hil::bus_devices)
 hil_set_warnings(hil_rw_driver)
 
 add_executable(hil-rw-driver main.cpp)
-target_link_libraries(hil-rw-driver PRIVATE hil::rw_driver hil::bus_can hil::node_runtime)
+target_link_libraries(hil-rw-driver PRIVATE hil::rw_driver hil::device_loop)
 hil_set_warnings(hil-rw-driver)

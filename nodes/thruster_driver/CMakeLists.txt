@@ -6,5 +6,5 @@ target_link_libraries(hil_thruster_driver PUBLIC hil::bus_devices)
 hil_set_warnings(hil_thruster_driver)
 
 add_executable(hil-thruster-driver main.cpp)
-target_link_libraries(hil-thruster-driver PRIVATE hil::thruster_driver hil::bus_can hil::node_runtime)
+target_link_libraries(hil-thruster-driver PRIVATE hil::thruster_driver hil::device_loop)
 hil_set_warnings(hil-thruster-driver)

@@ -5,7 +5,7 @@
 
 #include "bus/can/channel.hpp"
 #include "bus/devices/reaction_wheel_pdo.hpp"
-#include "nodes/common/node_runtime.hpp"
+#include "nodes/common/device_loop.hpp"
 #include "nodes/thruster_driver/valve_device.hpp"
 
 using namespace hil;
@@ -40,48 +40,37 @@ int run(node::NodeContext& ctx) {
   ctx.health->publish(msg::NodeState::active, 0, "valves " + names);
   spdlog::info("thruster valves [{}] on node id {} ({})", names, p.node_id, can->name());
 
-  uint64_t tick = 0, counter_mismatch = 0, tx_fail = 0;
-  can::RxFrame rx{};
-  while (!node::stop_requested()) {
-    const can::Status st = can->receive(rx, 100);
-    if (st == can::Status::timeout) continue;
-    if (st == can::Status::closed) {
-      spdlog::error("CAN channel {} closed", can->name());
-      return 1;
-    }
-    if (st != can::Status::ok) {
-      ctx.health->count_error();
-      continue;
-    }
-    uint8_t counter = 0;
-    const auto kind = dev.on_frame(rx.frame, &counter);
-    if (kind == thruster_driver::ThrusterValveDevice::FrameKind::rejected) {
-      ctx.health->count_warning();
-      spdlog::warn("rejected malformed frame id 0x{:03x} dlc {}", rx.frame.can_id, rx.frame.can_dlc);
-      continue;
-    }
-    if (kind != thruster_driver::ThrusterValveDevice::FrameKind::sync) continue;
-    if (counter != 0 && counter != devices::rw::sync_counter_for_tick(tick) && counter_mismatch++ < 10) {
-      spdlog::warn("SYNC counter {} does not match tick {}", counter, tick);
-    }
-    const auto& delivered = dev.fire();
-    for (std::size_t i = 0; i < dp.valve_count; ++i) {
-      msg::ThrusterEffect e{};
-      e.thruster = static_cast<uint8_t>(p.thruster_indices[i]);
-      e.tick = tick;
-      e.t_ns = static_cast<int64_t>(tick) * period;
-      e.on_time_s = delivered[i];
-      e.thrust_N = dp.valves[i].thrust_N;
-      if (!effect.write(e)) ctx.health->count_error();
-    }
-    for (int pdo = 0; pdo < dev.pdo_count(); ++pdo) {
-      if (can->send(dev.telemetry(pdo)) != can::Status::ok) {
-        ++tx_fail;
-        ctx.health->count_error();
-      }
-    }
-    ++tick;
-  }
+  using Kind = thruster_driver::ThrusterValveDevice::FrameKind;
+  uint64_t tx_fail = 0;
+  const int rc = node::run_device_loop(
+      ctx, *can,
+      [&](const can_frame& f, uint8_t* counter) {
+        switch (dev.on_frame(f, counter)) {
+          case Kind::sync: return node::FrameVerdict::sync;
+          case Kind::rejected: return node::FrameVerdict::rejected;
+          case Kind::command: return node::FrameVerdict::handled;
+          case Kind::ignored: break;
+        }
+        return node::FrameVerdict::ignored;
+      },
+      [&](uint64_t tick) {
+        const auto& delivered = dev.fire();
+        for (std::size_t i = 0; i < dp.valve_count; ++i) {
+          msg::ThrusterEffect e{};
+          e.thruster = static_cast<uint8_t>(p.thruster_indices[i]);
+          e.tick = tick;
+          e.t_ns = static_cast<int64_t>(tick) * period;
+          e.on_time_s = delivered[i];
+          e.thrust_N = dp.valves[i].thrust_N;
+          if (!effect.write(e)) ctx.health->count_error();
+        }
+        for (int pdo = 0; pdo < dev.pdo_count(); ++pdo) {
+          if (can->send(dev.telemetry(pdo)) != can::Status::ok) {
+            ++tx_fail;
+            ctx.health->count_error();
+          }
+        }
+      });
   const auto& c = dev.counters();
   ctx.metrics.counter("syncs", static_cast<double>(c.syncs));
   ctx.metrics.counter("commands", static_cast<double>(c.commands));
@@ -93,9 +82,8 @@ int run(node::NodeContext& ctx) {
   double cycles = 0;
   for (auto n : c.cycles) cycles += n;
   ctx.metrics.counter("valve_cycles", cycles);
-  ctx.metrics.counter("sync_counter_mismatches", static_cast<double>(counter_mismatch));
   ctx.metrics.counter("tx_failures", static_cast<double>(tx_fail));
-  return 0;
+  return rc;
 }
 
 }  // namespace
