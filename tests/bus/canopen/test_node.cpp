@@ -3,6 +3,8 @@
 // path allocates after construction (a counting global operator new).
 #include <gtest/gtest.h>
 
+#include "tests/support/alloc_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -13,45 +15,6 @@
 #include "tests/bus/canopen/canopen_test_util.hpp"
 #include "tests/support/temp_dir.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n, std::size_t align = 0) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (n == 0) n = 1;
-  void* p = align > alignof(std::max_align_t)
-                ? std::aligned_alloc(align, (n + align - 1) / align * align)
-                : std::malloc(n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-// Counting replacements for the global allocation functions (this executable only).
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 using namespace hil::canopen;
 using hil::canopen::test::drain;
@@ -186,7 +149,7 @@ TEST(Node, FramePathsDoNotAllocate) {
   Master master(MasterConfig{0x7F, 50, 4, 64, 16, 64});
   master.add_slave(kId, 300);
   can_frame f{};
-  const long before = g_allocations.load();
+  const long before = hil::test::allocations();
   node.boot(0);
   master.start(0);
   master.send_nmt(NmtCommand::start, 0);
@@ -210,7 +173,7 @@ TEST(Node, FramePathsDoNotAllocate) {
     while (master.events().pop(e)) {
     }
   }
-  const long after = g_allocations.load();
+  const long after = hil::test::allocations();
   EXPECT_EQ(after - before, 0) << "allocations on the frame paths";
   EXPECT_GT(app.syncs, 150);
   EXPECT_GT(node.pdo_counters().tpdo_sent, 150u);

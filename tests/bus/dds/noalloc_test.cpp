@@ -2,6 +2,8 @@
 // A counting global operator new (this executable only) records every allocation.
 #include <gtest/gtest.h>
 
+#include "tests/support/alloc_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -9,44 +11,6 @@
 #include "bus/dds/topics.hpp"
 #include "tests/bus/dds/test_util.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n, std::size_t align = 0) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (n == 0) n = 1;
-  void* p = align > alignof(std::max_align_t)
-                ? std::aligned_alloc(align, (n + align - 1) / align * align)
-                : std::malloc(n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace hil::dds {
 namespace {
@@ -57,10 +21,10 @@ using test::test_domain;
 using test::unique_topic;
 
 TEST(DdsNoAlloc, CountingOperatorNewSeesAllocations) {
-  const long before = g_allocations.load();
-  auto* p = new int(3);
+  const long before = hil::test::allocations();
+  int* volatile p = new int(3);  // volatile: the optimiser may not elide the allocation
   delete p;
-  EXPECT_EQ(g_allocations.load() - before, 1);
+  EXPECT_EQ(hil::test::allocations() - before, 1);
 }
 
 template <class Msg>
@@ -82,7 +46,7 @@ void expect_no_allocation_on_the_hot_path(Msg sample) {
   const auto deadline = std::chrono::steady_clock::now() + kTimeout;
   while (!r.take(out) && std::chrono::steady_clock::now() < deadline) (void)ws.wait(100ms);
 
-  const long before = g_allocations.load();
+  const long before = hil::test::allocations();
   int writes_ok = 0;
   int takes_ok = 0;
   dds_attach_t triggered[2] = {};
@@ -100,7 +64,7 @@ void expect_no_allocation_on_the_hot_path(Msg sample) {
   (void)ws.wait(100ms);
   g.reset();
   (void)r.read_latest(out);
-  const long allocations = g_allocations.load() - before;
+  const long allocations = hil::test::allocations() - before;
 
   EXPECT_EQ(writes_ok, 50);
   EXPECT_EQ(takes_ok, 50);

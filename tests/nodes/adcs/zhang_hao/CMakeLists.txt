@@ -16,6 +16,6 @@ endforeach()
 
 # Separate executable: it replaces the global operator new to count allocations.
 add_executable(zh_test_noalloc test_noalloc.cpp)
-target_link_libraries(zh_test_noalloc PRIVATE hil::adcs_zhang_hao hil::dynamics hil::test_support)
+target_link_libraries(zh_test_noalloc PRIVATE hil::adcs_zhang_hao hil::dynamics hil::test_support hil::test_alloc_counter)
 hil_set_warnings(zh_test_noalloc)
 gtest_discover_tests(zh_test_noalloc PROPERTIES LABELS unit)

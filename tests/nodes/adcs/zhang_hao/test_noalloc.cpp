@@ -4,6 +4,8 @@
 // the measured calls.
 #include <gtest/gtest.h>
 
+#include "tests/support/alloc_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -12,53 +14,15 @@
 #include "nodes/adcs/zhang_hao/controller.hpp"
 #include "tests/nodes/adcs/zhang_hao/closed_loop.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n, std::size_t align = 0) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (n == 0) n = 1;
-  void* p = align > alignof(std::max_align_t)
-                ? std::aligned_alloc(align, (n + align - 1) / align * align)
-                : std::malloc(n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace hil::adcs::zhang_hao {
 namespace {
 
 TEST(ZhangHaoNoAlloc, CountingOperatorNewSeesAllocations) {
-  const long before = g_allocations.load();
-  auto* p = new int(3);
+  const long before = hil::test::allocations();
+  int* volatile p = new int(3);  // volatile: the optimiser may not elide the allocation
   delete p;
-  EXPECT_EQ(g_allocations.load() - before, 1);
+  EXPECT_EQ(hil::test::allocations() - before, 1);
 }
 
 // Runs a closed loop and counts allocations inside step() only; returns the modes visited.
@@ -79,9 +43,9 @@ std::set<Mode> run_counting(bool six_jet, long& allocations) {
   allocations = 0;
   for (int k = 0; k < 80000; ++k) {
     const ZhangHaoInputs in = loop.inputs();
-    const long before = g_allocations.load();
+    const long before = hil::test::allocations();
     const ZhangHaoOutputs out = c.step(in);
-    allocations += g_allocations.load() - before;
+    allocations += hil::test::allocations() - before;
     modes.insert(out.mode);
     if (out.complete && k > 100) break;
     loop.apply(out);
@@ -111,11 +75,11 @@ TEST(ZhangHaoNoAlloc, JetSelectionAndAttitudeChoice) {
       Eigen::Vector3d(0, -1, 0.4),     Eigen::Vector3d(0.2, 0, 1),   Eigen::Vector3d(0, 0.1, -1),
       Eigen::Vector3d(1, 1, 1),        Eigen::Vector3d(-1, -1, 0.5), Eigen::Vector3d(0.5, -1, -1),
       Eigen::Vector3d(-0.3, 0.7, -0.2)};
-  const long before = g_allocations.load();
+  const long before = hil::test::allocations();
   const JetSelection s = select_jets(m, Eigen::Vector3d(0.3, -0.2, 0.9));
   const AttitudeChoice a =
       optimal_attitude(m, Eigen::Vector3d(0.3, -0.2, 0.9), Eigen::Quaterniond::Identity());
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(hil::test::allocations() - before, 0);
   EXPECT_EQ(s.status, JetSelectionStatus::ok);
   EXPECT_TRUE(a.valid);
 }
