@@ -16,6 +16,16 @@ namespace hil::node {
 /// What a device model made of one frame.
 enum class FrameVerdict { ignored, handled, rejected, sync };
 
+/// The verdict for a device model's own frame classification (any enum with the enumerators
+/// ignored, command, sync, rejected).
+template <class Kind>
+[[nodiscard]] constexpr FrameVerdict verdict_of(Kind k) noexcept {
+  if (k == Kind::sync) return FrameVerdict::sync;
+  if (k == Kind::rejected) return FrameVerdict::rejected;
+  if (k == Kind::command) return FrameVerdict::handled;
+  return FrameVerdict::ignored;
+}
+
 struct DeviceLoopCounters {
   uint64_t ticks = 0;                    ///< SYNCs served
   uint64_t sync_counter_mismatches = 0;  ///< SYNC counter not tick % 240 + 1

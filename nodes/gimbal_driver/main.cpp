@@ -45,19 +45,10 @@ int run(node::NodeContext& ctx) {
   ctx.health->publish(msg::NodeState::active, 0, "joints " + names);
   spdlog::info("gimbal motor [{}] on node id {} ({})", names, p.node_id, can->name());
 
-  using Kind = gimbal_driver::GimbalMotorDevice::FrameKind;
   uint64_t tx_fail = 0;
   const int rc = node::run_device_loop(
       ctx, *can,
-      [&](const can_frame& f, uint8_t* counter) {
-        switch (dev.on_frame(f, counter)) {
-          case Kind::sync: return node::FrameVerdict::sync;
-          case Kind::rejected: return node::FrameVerdict::rejected;
-          case Kind::command: return node::FrameVerdict::handled;
-          case Kind::ignored: break;
-        }
-        return node::FrameVerdict::ignored;
-      },
+      [&](const can_frame& f, uint8_t* counter) { return node::verdict_of(dev.on_frame(f, counter)); },
       [&](uint64_t tick) {
         // The joint angles at this tick (the encoders read the plant).
         const auto& t = truth.at(tick, lockstep);

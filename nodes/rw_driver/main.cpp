@@ -29,19 +29,10 @@ int run(node::NodeContext& ctx) {
   spdlog::info("reaction wheel '{}' on node id {} ({}), limits {} N m, {} rad/s", p.wheel,
                p.node_id, can->name(), wheel.max_torque_Nm, wheel.max_speed_rad_s);
 
-  using Kind = rw_driver::ReactionWheelDevice::FrameKind;
   uint64_t tx_fail = 0;
   const int rc = node::run_device_loop(
       ctx, *can,
-      [&](const can_frame& f, uint8_t* counter) {
-        switch (dev.on_frame(f, counter)) {
-          case Kind::sync: return node::FrameVerdict::sync;
-          case Kind::rejected: return node::FrameVerdict::rejected;
-          case Kind::command: return node::FrameVerdict::handled;
-          case Kind::ignored: break;
-        }
-        return node::FrameVerdict::ignored;
-      },
+      [&](const can_frame& f, uint8_t* counter) { return node::verdict_of(dev.on_frame(f, counter)); },
       [&](uint64_t tick) {
         // The rotor speed at this tick (the tachometer reads the plant).
         const auto& t = truth.at(tick, lockstep);

@@ -40,19 +40,10 @@ int run(node::NodeContext& ctx) {
   ctx.health->publish(msg::NodeState::active, 0, "valves " + names);
   spdlog::info("thruster valves [{}] on node id {} ({})", names, p.node_id, can->name());
 
-  using Kind = thruster_driver::ThrusterValveDevice::FrameKind;
   uint64_t tx_fail = 0;
   const int rc = node::run_device_loop(
       ctx, *can,
-      [&](const can_frame& f, uint8_t* counter) {
-        switch (dev.on_frame(f, counter)) {
-          case Kind::sync: return node::FrameVerdict::sync;
-          case Kind::rejected: return node::FrameVerdict::rejected;
-          case Kind::command: return node::FrameVerdict::handled;
-          case Kind::ignored: break;
-        }
-        return node::FrameVerdict::ignored;
-      },
+      [&](const can_frame& f, uint8_t* counter) { return node::verdict_of(dev.on_frame(f, counter)); },
       [&](uint64_t tick) {
         const auto& delivered = dev.fire();
         for (std::size_t i = 0; i < dp.valve_count; ++i) {
