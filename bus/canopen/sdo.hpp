@@ -64,6 +64,19 @@ inline constexpr uint8_t kScsInitiateUpload = 2;
 inline constexpr uint8_t kScsInitiateDownload = 3;
 /// Default time a peer may take before a transfer is aborted [ns].
 inline constexpr int64_t kDefaultTimeoutNs = 1'000'000'000;
+
+/// Multiplexer (index, sub-index) and data word of an SDO frame, shared by server and client.
+[[nodiscard]] inline uint16_t frame_index(const can_frame& f) noexcept {
+  return static_cast<uint16_t>(f.data[1] | (f.data[2] << 8));
+}
+[[nodiscard]] inline uint32_t frame_u32(const can_frame& f) noexcept {
+  return detail::load_le(std::span<const uint8_t>(f.data + 4, 4));
+}
+inline void put_mux(can_frame& f, uint16_t index, uint8_t sub) noexcept {
+  f.data[1] = static_cast<uint8_t>(index);
+  f.data[2] = static_cast<uint8_t>(index >> 8);
+  f.data[3] = sub;
+}
 }  // namespace sdo
 
 /// The abort frame on `cob_id`.

@@ -4,21 +4,9 @@
 
 namespace hil::canopen {
 
-namespace {
-
-uint16_t frame_index(const can_frame& f) noexcept {
-  return static_cast<uint16_t>(f.data[1] | (f.data[2] << 8));
-}
-uint32_t frame_u32(const can_frame& f) noexcept {
-  return detail::load_le(std::span<const uint8_t>(f.data + 4, 4));
-}
-void put_mux(can_frame& f, uint16_t index, uint8_t sub) noexcept {
-  f.data[1] = static_cast<uint8_t>(index);
-  f.data[2] = static_cast<uint8_t>(index >> 8);
-  f.data[3] = sub;
-}
-
-}  // namespace
+using sdo::frame_index;
+using sdo::frame_u32;
+using sdo::put_mux;
 
 can_frame encode_sdo_abort(uint32_t cob_id, uint16_t index, uint8_t sub, AbortCode code) noexcept {
   can_frame f = make_frame(cob_id & CAN_SFF_MASK, 8);
