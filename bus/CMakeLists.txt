@@ -1,4 +1,3 @@
 add_subdirectory(can)
 add_subdirectory(canopen)
 add_subdirectory(dds)
-add_subdirectory(devices)

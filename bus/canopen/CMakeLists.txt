@@ -17,6 +17,8 @@ add_library(hil_bus_canopen STATIC
   object_dictionary.hpp
   pdo.cpp
   pdo.hpp
+  pdo_layout.cpp
+  pdo_layout.hpp
   queue.hpp
   sdo.hpp
   sdo_client.cpp

@@ -155,6 +155,38 @@ struct WheelEffect {
   bool operator==(const WheelEffect&) const = default;
 };
 
+/// Gimbal axis telemetry as reported by the device over CAN (keyed by joint).
+struct GimbalTelemetry {
+  uint8_t joint = 0;  ///< key: joint index in the spacecraft model
+  int64_t t_ns = 0;
+  uint64_t tick = 0;
+  double angle_rad = 0.0;   ///< [rad] encoder angle
+  double rate_rad_s = 0.0;  ///< [rad/s] measured rate
+  double torque_Nm = 0.0;   ///< [N m] torque the drive reports applying
+  uint32_t status = 0;      ///< device status word
+  bool operator==(const GimbalTelemetry&) const = default;
+};
+
+/// CANopen NMT state of a device as its heartbeat last said.
+enum class DeviceNmtState : uint8_t { unknown = 0, booting = 1, pre_operational = 2, operational = 3, stopped = 4 };
+
+/// One CAN device behind the gateway (keyed by device name), transient-local.
+struct DeviceHealth {
+  std::array<char, kNameLen> device{};  ///< key: device name, NUL-terminated
+  int64_t t_ns = 0;                     ///< [ns] sim time of the report
+  uint8_t node_id = 0;
+  DeviceNmtState nmt_state = DeviceNmtState::unknown;
+  bool heartbeat_ok = false;
+  bool identity_ok = false;
+  uint32_t heartbeat_timeouts = 0;
+  int64_t last_timeout_latency_ns = 0;  ///< [ns]
+  uint16_t last_emcy_code = 0;
+  uint8_t error_register = 0;
+  uint32_t emcy_count = 0;
+  std::array<char, kTextLen> message{};
+  bool operator==(const DeviceHealth&) const = default;
+};
+
 /// Node life-cycle state published on the health topic.
 enum class NodeState : uint8_t { unconfigured = 0, inactive = 1, active = 2, finalized = 3, error = 4 };
 

@@ -249,6 +249,56 @@ void from_wire(const hil_msgs_GimbalEffect& w, msg::GimbalEffect& m) {
   m.torque_Nm = w.torque_Nm;
 }
 
+void to_wire(const msg::GimbalTelemetry& m, hil_msgs_GimbalTelemetry& w) {
+  w.joint = m.joint;
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  w.angle_rad = m.angle_rad;
+  w.rate_rad_s = m.rate_rad_s;
+  w.torque_Nm = m.torque_Nm;
+  w.status = m.status;
+}
+void from_wire(const hil_msgs_GimbalTelemetry& w, msg::GimbalTelemetry& m) {
+  m.joint = w.joint;
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  m.angle_rad = w.angle_rad;
+  m.rate_rad_s = w.rate_rad_s;
+  m.torque_Nm = w.torque_Nm;
+  m.status = w.status;
+}
+
+void to_wire(const msg::DeviceHealth& m, hil_msgs_DeviceHealth& w) {
+  copy_text(m.device.data(), m.device.size(), w.device, sizeof w.device);
+  w.t_ns = m.t_ns;
+  w.node_id = m.node_id;
+  const auto s = static_cast<uint8_t>(m.nmt_state);
+  w.nmt_state = s <= 4 ? static_cast<hil_msgs_DeviceNmtState>(s) : hil_msgs_DEVICE_UNKNOWN;
+  w.heartbeat_ok = m.heartbeat_ok;
+  w.identity_ok = m.identity_ok;
+  w.heartbeat_timeouts = m.heartbeat_timeouts;
+  w.last_timeout_latency_ns = m.last_timeout_latency_ns;
+  w.last_emcy_code = m.last_emcy_code;
+  w.error_register = m.error_register;
+  w.emcy_count = m.emcy_count;
+  copy_text(m.message.data(), m.message.size(), w.message, sizeof w.message);
+}
+void from_wire(const hil_msgs_DeviceHealth& w, msg::DeviceHealth& m) {
+  copy_text(w.device, sizeof w.device, m.device.data(), m.device.size());
+  m.t_ns = w.t_ns;
+  m.node_id = w.node_id;
+  const auto s = static_cast<unsigned>(w.nmt_state);
+  m.nmt_state = s <= 4 ? static_cast<msg::DeviceNmtState>(s) : msg::DeviceNmtState::unknown;
+  m.heartbeat_ok = w.heartbeat_ok;
+  m.identity_ok = w.identity_ok;
+  m.heartbeat_timeouts = w.heartbeat_timeouts;
+  m.last_timeout_latency_ns = w.last_timeout_latency_ns;
+  m.last_emcy_code = w.last_emcy_code;
+  m.error_register = w.error_register;
+  m.emcy_count = w.emcy_count;
+  copy_text(w.message, sizeof w.message, m.message.data(), m.message.size());
+}
+
 void to_wire(const msg::NodeHealth& m, hil_msgs_NodeHealth& w) {
   copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
   w.t_ns = m.t_ns;

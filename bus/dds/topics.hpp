@@ -25,6 +25,8 @@
 /// | ThrusterTelemetry | msg::ThrusterTelemetry | thruster | stream() |
 /// | GimbalCommand  | msg::GimbalCommand  | -     | stream()        |
 /// | GimbalEffect   | msg::GimbalEffect   | joint | stream()        |
+/// | GimbalTelemetry| msg::GimbalTelemetry| joint | stream()        |
+/// | DeviceHealth   | msg::DeviceHealth   | device| state()         |
 ///
 /// Conversion to the wire (topics.cpp): every field is copied; wheel arrays are copied whole
 /// (all kMaxWheels entries, whatever the count); text is truncated to its bound with a NUL
@@ -51,6 +53,8 @@ namespace hil::dds {
   X(ThrusterTelemetry, stream)            \
   X(GimbalCommand, stream)                \
   X(GimbalEffect, stream)                 \
+  X(GimbalTelemetry, stream)              \
+  X(DeviceHealth, state)                  \
   X(NodeHealth, state)
 
 #define HIL_DDS_TOPIC_TRAITS(T, QOS)                                       \

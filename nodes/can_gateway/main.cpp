@@ -1,66 +1,174 @@
-// hil-can-gateway: bridges DDS and the CAN bus. For each control tick: the DDS WheelCommand and
-// ThrusterCommand of that tick -> the RPDOs of every configured device, then one SYNC (the
-// control tick on CAN). TPDO telemetry from the devices -> DDS WheelTelemetry and
-// ThrusterTelemetry. Two threads: DDS -> CAN (this one) and CAN -> DDS.
+// hil-can-gateway: the CANopen master of the bus and its bridge to DDS.
+//
+// Boot (CiA 302 style, every device in the scenario): NMT reset communication -> boot-up
+// message -> identity 0x1018 checked against the device's profile -> the profile's SDO
+// configuration -> NMT start -> heartbeat says operational. Any device that does not answer in
+// its profile's boot timeout, or answers with another identity, fails the run with its name,
+// node id and what differed. Then, per control tick: the tick's DDS commands -> each device's
+// RPDOs (mapping from its profile and EDS), then one SYNC. TPDO telemetry -> DDS telemetry
+// topics. Heartbeats and EMCYs -> the DeviceHealth topic and the log. Two threads: CAN -> DDS
+// (receiver) and DDS -> CAN (this one).
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <mutex>
 #include <thread>
 
 #include "bus/can/channel.hpp"
-#include "bus/devices/gimbal_pdo.hpp"
-#include "bus/devices/reaction_wheel_pdo.hpp"
-#include "bus/devices/thruster_valve_pdo.hpp"
+#include "bus/canopen/sync.hpp"
+#include "nodes/can_gateway/device_bridge.hpp"
+#include "nodes/can_gateway/master_link.hpp"
 #include "nodes/common/node_runtime.hpp"
 
 using namespace hil;
+using config::DeviceKind;
 
 namespace {
 
+msg::DeviceNmtState to_msg(canopen::NmtState s) {
+  switch (s) {
+    case canopen::NmtState::initialising: return msg::DeviceNmtState::booting;
+    case canopen::NmtState::pre_operational: return msg::DeviceNmtState::pre_operational;
+    case canopen::NmtState::operational: return msg::DeviceNmtState::operational;
+    case canopen::NmtState::stopped: return msg::DeviceNmtState::stopped;
+  }
+  return msg::DeviceNmtState::unknown;
+}
+
+uint32_t le_u32(const std::vector<uint8_t>& d) {
+  uint32_t v = 0;
+  for (std::size_t i = 0; i < d.size() && i < 4; ++i) v |= static_cast<uint32_t>(d[i]) << (8 * i);
+  return v;
+}
+
+std::vector<uint8_t> value_bytes(const config::SdoWrite& w) {
+  // The value's little-endian bytes as the object's type (the PDO entry encoder does exactly
+  // that; the range was checked against the EDS type when the profile was loaded).
+  can_frame f{};
+  canopen::PdoEntry e;
+  e.type = w.type;
+  e.bytes = static_cast<uint8_t>(canopen::type_size(w.type));
+  (void)canopen::encode_entry(e, w.value, std::span<uint8_t, 8>(f.data, 8));
+  return {f.data, f.data + e.bytes};
+}
+
+struct DeviceState {
+  msg::DeviceHealth health{};
+  bool dirty = true;
+};
+
 int run(node::NodeContext& ctx) {
-  using config::DeviceKind;
-  namespace dv = devices::valve;
   const auto& devices = ctx.entry->gateway.devices;
-  bool have_wheels = false, have_valves = false, have_gimbals = false;
+  const auto& sc = ctx.scenario.spacecraft;
   auto can = can::open_channel(ctx.opts.can);
-  std::vector<can_filter> filters;
+
+  std::vector<can_gateway::DeviceBridge> bridges;
+  bridges.reserve(devices.size());
+  std::vector<can_filter> filters = {{0x700, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG},   // heartbeats
+                                     {0x080, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG}};  // EMCY
   for (const auto& d : devices) {
-    if (d.kind == DeviceKind::reaction_wheel) {
-      have_wheels = true;
-      filters.push_back({devices::rw::tpdo1_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
-    } else if (d.kind == DeviceKind::thruster_valve) {
-      have_valves = true;
-      filters.push_back({dv::tpdo_cob_id(d.node_id, 0), CAN_SFF_MASK | CAN_EFF_FLAG});
-      filters.push_back({dv::tpdo_cob_id(d.node_id, 1), CAN_SFF_MASK | CAN_EFF_FLAG});
-    } else {
-      have_gimbals = true;
-      filters.push_back({devices::gimbal::tpdo1_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
-      filters.push_back({devices::gimbal::tpdo2_cob_id(d.node_id), CAN_SFF_MASK | CAN_EFF_FLAG});
-    }
+    bridges.emplace_back(d);
+    filters.push_back({0x580u + d.node_id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
+    for (uint32_t id : bridges.back().tpdo_ids()) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
   }
   can->set_filters(filters);
+
+  canopen::MasterConfig mc;
+  mc.max_slaves = std::max<std::size_t>(devices.size(), 1);
+  canopen::Master master(mc);
+  for (const auto& d : devices) master.add_slave(d.node_id, d.profile.heartbeat_consumer_ms);
+  std::atomic<bool> receiving{true};
+  can_gateway::MasterLink link(*can, master, [](int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); });
 
   dds::Reader<msg::WheelCommand> commands(*ctx.participant);
   dds::Reader<msg::ThrusterCommand> thruster_commands(*ctx.participant);
   dds::Reader<msg::GimbalCommand> gimbal_commands(*ctx.participant);
   dds::Writer<msg::WheelTelemetry> telemetry(*ctx.participant);
   dds::Writer<msg::ThrusterTelemetry> thruster_telemetry(*ctx.participant);
+  dds::Writer<msg::GimbalTelemetry> gimbal_telemetry(*ctx.participant);
+  dds::Writer<msg::WheelEffect> wheel_effect(*ctx.participant);
+  dds::Writer<msg::ThrusterEffect> thruster_effect(*ctx.participant);
+  dds::Writer<msg::GimbalEffect> gimbal_effect(*ctx.participant);
+  dds::Writer<msg::DeviceHealth> device_health(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(commands);
   ws.attach(thruster_commands);
   ws.attach(gimbal_commands);
 
-  std::atomic<uint64_t> frames_tx{0}, frames_rx{0}, samples_in{0}, samples_out{0};
-  std::atomic<uint64_t> rejected{0}, tx_errors{0};
+  std::atomic<uint64_t> frames_rx{0}, samples_in{0}, samples_out{0}, rejected{0}, sync_tx{0};
   std::atomic<uint64_t> last_tick{0};
   std::atomic<int64_t> last_t_ns{0};
   std::atomic<bool> can_closed{false};
+  std::mutex tel_mutex;  // bridges' telemetry state
 
-  // CAN -> DDS.
+  auto publish_telemetry = [&](can_gateway::DeviceBridge& b, uint64_t tick, int64_t t_ns) {
+    using TF = can_gateway::TelemetryField;
+    const auto& d = b.device();
+    const auto& t = b.telemetry();
+    if (d.kind == DeviceKind::reaction_wheel) {
+      msg::WheelTelemetry w{};
+      w.wheel = static_cast<uint8_t>(d.wheel_index);
+      w.tick = tick;
+      w.t_ns = t_ns;
+      w.speed_rad_s = t.get(TF::speed_rad_s, 0);
+      w.torque_Nm = t.get(TF::torque_Nm, 0);
+      w.status = static_cast<uint32_t>(t.get(TF::status, 0));
+      if (telemetry.write(w)) ++samples_out;
+      if (d.effect_from_telemetry) {
+        msg::WheelEffect e{};
+        e.wheel = w.wheel;
+        e.tick = tick;
+        e.t_ns = t_ns;
+        e.torque_Nm = w.torque_Nm;
+        if (wheel_effect.write(e)) ++samples_out;
+      }
+    } else if (d.kind == DeviceKind::thruster_valve) {
+      for (std::size_t v = 0; v < d.thruster_indices.size(); ++v) {
+        msg::ThrusterTelemetry tt{};
+        tt.thruster = static_cast<uint8_t>(d.thruster_indices[v]);
+        tt.tick = tick;
+        tt.t_ns = t_ns;
+        tt.on_time_s = t.get(TF::on_time_s, v);
+        tt.cycles = static_cast<uint32_t>(t.get(TF::cycles, v));
+        if (thruster_telemetry.write(tt)) ++samples_out;
+        if (d.effect_from_telemetry) {
+          msg::ThrusterEffect e{};
+          e.thruster = tt.thruster;
+          e.tick = tick;
+          e.t_ns = t_ns;
+          e.on_time_s = tt.on_time_s;
+          e.thrust_N = sc.thrusters[static_cast<std::size_t>(d.thruster_indices[v])].thrust_N;
+          if (thruster_effect.write(e)) ++samples_out;
+        }
+      }
+    } else {
+      for (std::size_t a = 0; a < d.joint_indices.size(); ++a) {
+        msg::GimbalTelemetry g{};
+        g.joint = static_cast<uint8_t>(d.joint_indices[a]);
+        g.tick = tick;
+        g.t_ns = t_ns;
+        g.angle_rad = t.get(TF::angle_rad, a);
+        g.rate_rad_s = t.get(TF::rate_rad_s, a);
+        g.torque_Nm = t.get(TF::torque_Nm, a);
+        g.status = static_cast<uint32_t>(t.get(TF::status, a));
+        if (gimbal_telemetry.write(g)) ++samples_out;
+        if (d.effect_from_telemetry) {
+          msg::GimbalEffect e{};
+          e.joint = g.joint;
+          e.tick = tick;
+          e.t_ns = t_ns;
+          e.torque_Nm = g.torque_Nm;
+          if (gimbal_effect.write(e)) ++samples_out;
+        }
+      }
+    }
+  };
+
+  // CAN -> DDS and -> the master.
   std::thread rx_thread([&] {
     can::RxFrame rx{};
-    while (!node::stop_requested() && !can_closed) {
-      const can::Status st = can->receive(rx, 100);
+    while (receiving && !node::stop_requested() && !can_closed) {
+      const can::Status st = can->receive(rx, 20);
       if (st == can::Status::timeout) continue;
       if (st == can::Status::closed) {
         can_closed = true;
@@ -68,67 +176,195 @@ int run(node::NodeContext& ctx) {
       }
       if (st != can::Status::ok) continue;
       ++frames_rx;
-      bool known = false;
-      for (const auto& d : devices) {
-        if (d.kind == DeviceKind::gimbal_motor) {
-          const uint32_t id = rx.frame.can_id & CAN_EFF_MASK;
-          if (id == devices::gimbal::tpdo1_cob_id(d.node_id) ||
-              id == devices::gimbal::tpdo2_cob_id(d.node_id)) {
-            known = true;
-            const bool ok = id == devices::gimbal::tpdo1_cob_id(d.node_id)
-                                ? devices::gimbal::decode_angles(d.node_id, rx.frame).has_value()
-                                : devices::gimbal::decode_applied(d.node_id, rx.frame).has_value();
-            if (!ok && rejected++ < 10) spdlog::warn("malformed gimbal TPDO from node {}", d.node_id);
-            break;
+      const uint32_t id = rx.frame.can_id & CAN_SFF_MASK;
+      bool pdo = false;
+      {
+        std::lock_guard lock(tel_mutex);
+        for (auto& b : bridges) {
+          if (!b.owns(id)) continue;
+          pdo = true;
+          if (!b.on_tpdo(rx.frame)) {
+            if (rejected++ < 10) spdlog::warn("malformed TPDO 0x{:03x} from node {} (dlc {})", id, b.node_id(), rx.frame.can_dlc);
+          } else if (b.tick_complete()) {
+            publish_telemetry(b, last_tick, last_t_ns);
+            b.begin_tick();
           }
-          continue;
-        }
-        if (d.kind == DeviceKind::thruster_valve) {
-          for (int pdo = 0; pdo < 2 && !known; ++pdo) {
-            if ((rx.frame.can_id & CAN_EFF_MASK) != dv::tpdo_cob_id(d.node_id, pdo)) continue;
-            known = true;
-            const auto t = dv::decode_delivered(d.node_id, pdo, rx.frame);
-            if (!t) {
-              if (rejected++ < 10) spdlog::warn("malformed valve TPDO from node {}", d.node_id);
-              break;
-            }
-            for (std::size_t i = 0; i < dv::kValvesPerPdo; ++i) {
-              const std::size_t v = static_cast<std::size_t>(pdo) * dv::kValvesPerPdo + i;
-              if (v >= d.thruster_indices.size()) break;
-              msg::ThrusterTelemetry tt{};
-              tt.thruster = static_cast<uint8_t>(d.thruster_indices[v]);
-              tt.tick = last_tick;
-              tt.t_ns = last_t_ns;
-              tt.on_time_s = (*t)[i];
-              if (thruster_telemetry.write(tt)) ++samples_out;
-            }
-          }
-          if (known) break;
-          continue;
-        }
-        if ((rx.frame.can_id & CAN_EFF_MASK) != devices::rw::tpdo1_cob_id(d.node_id)) continue;
-        known = true;
-        const auto t = devices::rw::decode_telemetry(d.node_id, rx.frame);
-        if (!t) {
-          if (rejected++ < 10) spdlog::warn("malformed TPDO1 from node {}", d.node_id);
           break;
         }
-        msg::WheelTelemetry w{};
-        w.wheel = static_cast<uint8_t>(d.wheel_index);
-        w.tick = last_tick;
-        w.t_ns = last_t_ns;
-        w.speed_rad_s = t->speed_rad_s;
-        w.torque_Nm = t->torque_Nm;
-        if (telemetry.write(w)) ++samples_out;
-        break;
       }
-      if (!known) ++rejected;
+      if (pdo) continue;
+      if (link.feed(rx.frame, node::monotonic_ns()) == canopen::RxResult::rejected && rejected++ < 10) {
+        spdlog::warn("malformed frame 0x{:03x} dlc {}", id, rx.frame.can_dlc);
+      }
     }
   });
+  auto stop_rx = [&] {
+    receiving = false;
+    rx_thread.join();
+  };
 
-  ctx.health->publish(msg::NodeState::active, 0, std::to_string(devices.size()) + " devices");
-  spdlog::info("gateway active on {}: {} wheel devices", can->name(), devices.size());
+  // --- Boot every device -------------------------------------------------------------------
+  std::vector<DeviceState> state(devices.size());
+  for (std::size_t i = 0; i < devices.size(); ++i) {
+    auto& h = state[i].health;
+    msg::set_text(h.device, devices[i].name());
+    h.node_id = devices[i].node_id;
+  }
+  auto index_of = [&](uint8_t node_id) -> int {
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      if (devices[i].node_id == node_id) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  uint64_t hb_timeouts = 0, emcy_rx = 0;
+  std::vector<bool> booted(devices.size(), false);
+  auto handle_events = [&](bool log_boot) {
+    canopen::MasterEvent e;
+    while (link.pop_event(e)) {
+      const int i = index_of(e.node_id);
+      if (i < 0) continue;
+      auto& h = state[static_cast<std::size_t>(i)].health;
+      state[static_cast<std::size_t>(i)].dirty = true;
+      const auto& d = devices[static_cast<std::size_t>(i)];
+      if (e.kind == canopen::MasterEventKind::heartbeat) {
+        using K = canopen::HeartbeatEventKind;
+        h.nmt_state = to_msg(e.heartbeat.state);
+        switch (e.heartbeat.kind) {
+          case K::boot_up:
+            booted[static_cast<std::size_t>(i)] = true;
+            h.heartbeat_ok = true;
+            if (log_boot) spdlog::info("device {} (node {}) boot-up", d.name(), d.node_id);
+            else spdlog::warn("device {} (node {}) rebooted during the run", d.name(), d.node_id);
+            break;
+          case K::timeout:
+            ++hb_timeouts;
+            h.heartbeat_ok = false;
+            ++h.heartbeat_timeouts;
+            h.last_timeout_latency_ns = e.heartbeat.late_ns;
+            ctx.health->count_warning();
+            spdlog::warn("device {} (node {}): heartbeat missed ({} ms consumer time, {:.1f} ms late)",
+                         d.name(), d.node_id, d.profile.heartbeat_consumer_ms, static_cast<double>(e.heartbeat.late_ns) * 1e-6);
+            break;
+          case K::resumed:
+            h.heartbeat_ok = true;
+            spdlog::info("device {} (node {}): heartbeat back ({:.1f} ms after the deadline)", d.name(),
+                         d.node_id, static_cast<double>(e.heartbeat.late_ns) * 1e-6);
+            break;
+          default:
+            h.heartbeat_ok = true;
+            break;
+        }
+      } else if (e.kind == canopen::MasterEventKind::emcy) {
+        ++emcy_rx;
+        ++h.emcy_count;
+        h.last_emcy_code = e.emcy.error_code;
+        h.error_register = e.emcy.error_register;
+        if (e.emcy.error_code == 0) {
+          spdlog::info("device {} (node {}): EMCY error reset, register 0x{:02x}", d.name(), d.node_id,
+                       e.emcy.error_register);
+        } else {
+          ctx.health->count_warning();
+          spdlog::warn("device {} (node {}): EMCY 0x{:04x}, register 0x{:02x}, data {:02x} {:02x} {:02x} {:02x} {:02x}",
+                       d.name(), d.node_id, e.emcy.error_code, e.emcy.error_register, e.emcy.manufacturer[0],
+                       e.emcy.manufacturer[1], e.emcy.manufacturer[2], e.emcy.manufacturer[3],
+                       e.emcy.manufacturer[4]);
+        }
+      }
+    }
+  };
+  auto publish_health = [&] {
+    for (auto& s : state) {
+      if (!s.dirty) continue;
+      s.health.t_ns = last_t_ns;
+      if (!device_health.write(s.health)) ctx.health->count_error();
+      s.dirty = false;
+    }
+  };
+  auto fail = [&](const std::string& why) {
+    spdlog::error("{}", why);
+    ctx.health->publish(msg::NodeState::error, 0, why);
+    publish_health();
+    stop_rx();
+    return 2;
+  };
 
+  const int64_t boot_start = node::monotonic_ns();
+  master.start(boot_start);
+  for (const auto& d : devices) link.send_nmt(canopen::NmtCommand::reset_communication, d.node_id, boot_start);
+  for (std::size_t i = 0; i < devices.size(); ++i) {
+    const auto& d = devices[i];
+    const int64_t deadline = node::monotonic_ns() + d.profile.boot_timeout_ms * 1'000'000;
+    while (!booted[i] && !node::stop_requested() && !can_closed) {
+      link.service(node::monotonic_ns());
+      handle_events(true);
+      if (node::monotonic_ns() > deadline) {
+        return fail("device " + d.name() + " (node " + std::to_string(d.node_id) + ") sent no boot-up within " +
+                    std::to_string(d.profile.boot_timeout_ms) + " ms of NMT reset communication: is it on " +
+                    can->name() + "?");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (node::stop_requested() || can_closed) break;
+    const int to = static_cast<int>(d.profile.boot_timeout_ms);
+    uint32_t got[3] = {0, 0, 0};
+    const int subs = d.profile.revision ? 3 : 2;
+    for (int s = 0; s < subs; ++s) {
+      const auto r = link.upload(d.node_id, 0x1018, static_cast<uint8_t>(s + 1), to);
+      if (!r.ok) {
+        return fail("device " + d.name() + " (node " + std::to_string(d.node_id) + "): reading identity 0x1018sub" +
+                    std::to_string(s + 1) + ": " + r.error);
+      }
+      got[s] = le_u32(r.data);
+    }
+    const bool id_ok = got[0] == d.profile.vendor_id && got[1] == d.profile.product_code &&
+                       (!d.profile.revision || got[2] == *d.profile.revision);
+    state[i].health.identity_ok = id_ok;
+    state[i].dirty = true;
+    if (!id_ok) {
+      return fail(fmt::format("device {} (node {}): identity 0x1018 vendor 0x{:08x} product 0x{:08x}{} does not "
+                              "match its profile {} (vendor 0x{:08x} product 0x{:08x}{})",
+                              d.name(), d.node_id, got[0], got[1],
+                              d.profile.revision ? fmt::format(" revision 0x{:08x}", got[2]) : "",
+                              d.profile.file.string(), d.profile.vendor_id, d.profile.product_code,
+                              d.profile.revision ? fmt::format(" revision 0x{:08x}", *d.profile.revision) : ""));
+    }
+    for (const auto& w : d.profile.configure) {
+      const auto r = link.download(d.node_id, w.index, w.sub, value_bytes(w), to);
+      if (!r.ok) {
+        return fail(fmt::format("device {} (node {}): configuring 0x{:04x}sub{} = {} from {}: {}", d.name(),
+                                d.node_id, w.index, w.sub, w.value, d.profile.file.string(), r.error));
+      }
+    }
+    link.send_nmt(canopen::NmtCommand::start, d.node_id, node::monotonic_ns());
+  }
+  for (std::size_t i = 0; i < devices.size() && !node::stop_requested() && !can_closed; ++i) {
+    const auto& d = devices[i];
+    const int64_t deadline = node::monotonic_ns() + d.profile.boot_timeout_ms * 1'000'000;
+    while (link.state(d.node_id) != canopen::NmtState::operational && !node::stop_requested()) {
+      link.service(node::monotonic_ns());
+      handle_events(true);
+      if (node::monotonic_ns() > deadline) {
+        return fail("device " + d.name() + " (node " + std::to_string(d.node_id) +
+                    ") did not report operational after NMT start");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  handle_events(true);
+  const double boot_ms = static_cast<double>(node::monotonic_ns() - boot_start) * 1e-6;
+  publish_health();
+
+  ctx.health->publish(msg::NodeState::active, 0, std::to_string(devices.size()) + " devices operational");
+  spdlog::info("gateway active on {}: {} CANopen devices operational after {:.0f} ms", can->name(),
+               devices.size(), boot_ms);
+
+  bool have_wheels = false, have_valves = false, have_gimbals = false;
+  for (const auto& d : devices) {
+    have_wheels |= d.kind == DeviceKind::reaction_wheel;
+    have_valves |= d.kind == DeviceKind::thruster_valve;
+    have_gimbals |= d.kind == DeviceKind::gimbal_motor;
+  }
+  uint64_t tx_errors = 0, frames_tx = 0;
   auto send = [&](const can_frame& f) {
     if (can->send(f) == can::Status::ok) {
       ++frames_tx;
@@ -144,7 +380,6 @@ int run(node::NodeContext& ctx) {
   uint64_t dropped_commands = 0;
   auto flush = [&] {
     if ((have_wheels && !have_wc) || (have_valves && !have_tc) || (have_gimbals && !have_gc)) return;
-    // Streams out of step (a sample was lost): drop the oldest and wait for the others.
     uint64_t newest = 0;
     if (have_wheels) newest = std::max(newest, wc.tick);
     if (have_valves) newest = std::max(newest, tc.tick);
@@ -157,40 +392,38 @@ int run(node::NodeContext& ctx) {
       ++dropped_commands;
       return;
     }
-    const uint64_t tick = newest;
-    last_tick = tick;
-    last_t_ns = have_wheels ? wc.t_ns : have_valves ? tc.t_ns : gc.t_ns;
-    for (const auto& d : devices) {
-      if (d.kind == DeviceKind::gimbal_motor) {
-        devices::gimbal::Pair tau{};
-        for (std::size_t a = 0; a < d.joint_indices.size() && a < 2; ++a) {
-          const auto i = static_cast<std::size_t>(d.joint_indices[a]);
-          tau[a] = i < gc.count ? gc.torque_Nm[i] : 0.0;
-        }
-        send(devices::gimbal::encode_torque_command(d.node_id, tau));
-        continue;
-      }
+    {
+      std::lock_guard lock(tel_mutex);
+      last_tick = newest;
+      last_t_ns = have_wheels ? wc.t_ns : have_valves ? tc.t_ns : gc.t_ns;
+      for (auto& b : bridges) b.begin_tick();
+    }
+    for (auto& b : bridges) {
+      const auto& d = b.device();
+      can_gateway::ChannelCommands cmd{};
       if (d.kind == DeviceKind::reaction_wheel) {
         const auto i = static_cast<std::size_t>(d.wheel_index);
-        const double tau = i < wc.count ? wc.torque_Nm[i] : 0.0;
-        send(devices::rw::encode_command(d.node_id, {tau}));
-        continue;
+        cmd.torque_Nm[0] = i < wc.count ? wc.torque_Nm[i] : 0.0;
+      } else if (d.kind == DeviceKind::thruster_valve) {
+        for (std::size_t v = 0; v < d.thruster_indices.size() && v < can_gateway::kMaxChannels; ++v) {
+          const auto i = static_cast<std::size_t>(d.thruster_indices[v]);
+          cmd.on_time_s[v] = i < tc.count ? tc.on_time_s[i] : 0.0;
+        }
+      } else {
+        for (std::size_t a = 0; a < d.joint_indices.size() && a < can_gateway::kMaxChannels; ++a) {
+          const auto i = static_cast<std::size_t>(d.joint_indices[a]);
+          cmd.torque_Nm[a] = i < gc.count ? gc.torque_Nm[i] : 0.0;
+        }
       }
-      std::array<double, dv::kMaxValves> on{};
-      for (std::size_t v = 0; v < d.thruster_indices.size(); ++v) {
-        const auto i = static_cast<std::size_t>(d.thruster_indices[v]);
-        on[v] = i < tc.count ? tc.on_time_s[i] : 0.0;
-      }
-      send(dv::encode_command(d.node_id, 0, {on[0], on[1], on[2], on[3]}));
-      if (d.thruster_indices.size() > dv::kValvesPerPdo) {
-        send(dv::encode_command(d.node_id, 1, {on[4], on[5], on[6], on[7]}));
-      }
+      for (const auto& f : b.encode_commands(cmd)) send(f);
     }
-    send(devices::rw::encode_sync(devices::rw::sync_counter_for_tick(tick)));
+    send(canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u)));
+    ++sync_tx;
     have_wc = have_tc = have_gc = false;
   };
+  int64_t next_service = 0;
   while (!node::stop_requested() && !can_closed) {
-    (void)ws.wait(std::chrono::milliseconds(100));
+    (void)ws.wait(std::chrono::milliseconds(10));
     for (;;) {
       bool progressed = false;
       if (!have_wc && commands.take(wc)) {
@@ -211,16 +444,31 @@ int run(node::NodeContext& ctx) {
       flush();
       if (!progressed) break;
     }
+    const int64_t now = node::monotonic_ns();
+    if (now >= next_service) {
+      link.service(now);
+      handle_events(false);
+      publish_health();
+      next_service = now + 5'000'000;
+    }
   }
-  rx_thread.join();
+  stop_rx();
   if (can_closed) spdlog::error("CAN channel {} closed", can->name());
 
+  uint64_t saturated = 0;
+  for (const auto& b : bridges) saturated += b.saturated();
+  frames_tx += link.frames_sent();
   ctx.metrics.metric("can_frames", static_cast<double>(frames_tx + frames_rx));
   ctx.metrics.metric("dds_samples", static_cast<double>(samples_in + samples_out));
+  ctx.metrics.metric("device_boot_ms", boot_ms);
   ctx.metrics.counter("can_frames_tx", static_cast<double>(frames_tx));
   ctx.metrics.counter("can_frames_rx", static_cast<double>(frames_rx));
-  ctx.metrics.counter("can_tx_errors", static_cast<double>(tx_errors));
+  ctx.metrics.counter("can_tx_errors", static_cast<double>(tx_errors + link.send_failures()));
   ctx.metrics.counter("can_rejected", static_cast<double>(rejected));
+  ctx.metrics.counter("syncs_sent", static_cast<double>(sync_tx));
+  ctx.metrics.counter("heartbeat_timeouts", static_cast<double>(hb_timeouts));
+  ctx.metrics.counter("emcy_received", static_cast<double>(emcy_rx));
+  ctx.metrics.counter("command_saturations", static_cast<double>(saturated));
   ctx.metrics.counter("dds_commands_in", static_cast<double>(samples_in));
   ctx.metrics.counter("dds_telemetry_out", static_cast<double>(samples_out));
   ctx.metrics.counter("dropped_commands", static_cast<double>(dropped_commands));

@@ -169,7 +169,26 @@ std::vector<int> parse_joints(const YamlReader& v, const SpacecraftModel& sc,
   return idx;
 }
 
-void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& sc) {
+// `profile:` of a device entry (relative to the scenario file), or the standard one.
+std::filesystem::path profile_path(const YamlReader& params, DeviceKind kind,
+                                   const std::filesystem::path& scenario_file) {
+  if (!params.has("profile")) return default_profile_path(kind);
+  std::filesystem::path p = params.get_string("profile");
+  if (p.is_relative()) p = scenario_file.parent_path() / p;
+  return p;
+}
+
+DeviceProfile load_profile(const YamlReader& at, const std::filesystem::path& file, DeviceKind kind,
+                           uint8_t node_id, std::size_t channels) {
+  try {
+    return load_device_profile(file, kind, node_id, channels);
+  } catch (const ConfigError& e) {
+    throw at.error(std::string("in the device profile: ") + e.what());
+  }
+}
+
+void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& sc,
+                  const std::filesystem::path& scenario_file) {
   const auto params = entry.find("params");
   switch (n.type) {
     case NodeType::dynamics:
@@ -191,7 +210,7 @@ void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& 
       params->check_keys({"devices"});
       std::set<int> ids;
       for (const auto& d : params->at("devices").elements()) {
-        d.check_keys({"wheel", "thrusters", "joints", "node_id"});
+        d.check_keys({"wheel", "thrusters", "joints", "node_id", "profile", "plant_effect"});
         GatewayDevice g;
         if (int(d.has("wheel")) + int(d.has("thrusters")) + int(d.has("joints")) != 1) {
           throw d.error("a device has exactly one of 'wheel' (reaction wheel), 'thrusters' "
@@ -211,29 +230,42 @@ void parse_params(const YamlReader& entry, NodeEntry& n, const SpacecraftModel& 
         if (!ids.insert(g.node_id).second) {
           throw d.at("node_id").error("node id " + std::to_string(g.node_id) + " used twice");
         }
+        g.profile_file = profile_path(d, g.kind, scenario_file);
+        g.profile = load_profile(d.has("profile") ? d.at("profile") : d, g.profile_file, g.kind,
+                                 g.node_id, g.channels());
+        const std::string effect = d.get_string("plant_effect", "device");
+        if (effect != "device" && effect != "telemetry") {
+          throw d.at("plant_effect").error("must be 'device' (the emulated device publishes its "
+                                           "physical effect) or 'telemetry' (the gateway derives "
+                                           "it from the device's reports)");
+        }
+        g.effect_from_telemetry = effect == "telemetry";
         n.gateway.devices.push_back(g);
       }
       break;
     }
     case NodeType::rw_driver:
       if (!params) throw entry.error("rw-driver needs params.wheel and params.node_id");
-      params->check_keys({"wheel", "node_id"});
+      params->check_keys({"wheel", "node_id", "profile"});
       n.rw_driver.wheel = params->get_string("wheel");
       n.rw_driver.wheel_index = parse_wheel(params->at("wheel"), sc);
       n.rw_driver.node_id = parse_node_id(params->at("node_id"));
+      n.rw_driver.profile_file = profile_path(*params, DeviceKind::reaction_wheel, scenario_file);
       break;
     case NodeType::thruster_driver:
       if (!params) throw entry.error("thruster-driver needs params.thrusters and params.node_id");
-      params->check_keys({"thrusters", "node_id"});
+      params->check_keys({"thrusters", "node_id", "profile"});
       n.thruster_driver.thruster_indices =
           parse_thrusters(params->at("thrusters"), sc, n.thruster_driver.thrusters);
       n.thruster_driver.node_id = parse_node_id(params->at("node_id"));
+      n.thruster_driver.profile_file = profile_path(*params, DeviceKind::thruster_valve, scenario_file);
       break;
     case NodeType::gimbal_driver:
       if (!params) throw entry.error("gimbal-driver needs params.joints and params.node_id");
-      params->check_keys({"joints", "node_id"});
+      params->check_keys({"joints", "node_id", "profile"});
       n.gimbal_driver.joint_indices = parse_joints(params->at("joints"), sc, n.gimbal_driver.joints);
       n.gimbal_driver.node_id = parse_node_id(params->at("node_id"));
+      n.gimbal_driver.profile_file = profile_path(*params, DeviceKind::gimbal_motor, scenario_file);
       break;
   }
 }
@@ -353,7 +385,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     n.name = e.get_string("name");
     if (!names.insert(n.name).second) throw e.at("name").error("duplicate node name '" + n.name + "'");
     n.type = parse_node_type(e.at("type"));
-    parse_params(e, n, s.spacecraft);
+    parse_params(e, n, s.spacecraft, file);
     if (n.type == NodeType::adcs) {
       if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
       adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN", "sequence",
@@ -520,4 +552,16 @@ Scenario load_scenario(const std::filesystem::path& file) {
   return s;
 }
 
+}  // namespace hil::config
+
+namespace hil::config {
+std::string GatewayDevice::name() const {
+  if (kind == DeviceKind::reaction_wheel) return wheel;
+  if (kind == DeviceKind::thruster_valve) return thrusters.empty() ? "valves" : thrusters.front();
+  return joints.empty() ? "gimbal" : joints.front();
+}
+std::size_t GatewayDevice::channels() const noexcept {
+  if (kind == DeviceKind::reaction_wheel) return 1;
+  return kind == DeviceKind::thruster_valve ? thrusters.size() : joints.size();
+}
 }  // namespace hil::config

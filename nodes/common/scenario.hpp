@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "nodes/common/device_profile.hpp"
 #include "nodes/common/spacecraft.hpp"
 
 namespace hil::config {
@@ -83,7 +84,6 @@ struct AdcsParams {
   std::vector<SlewConfig> command;
 };
 
-enum class DeviceKind { reaction_wheel, thruster_valve, gimbal_motor };
 
 /// One CAN device the gateway commands: a reaction wheel (`wheel: NAME`), a thruster-valve
 /// device driving several thrusters (`thrusters: [NAME, ...]`, valve i = i-th name), or a
@@ -97,6 +97,13 @@ struct GatewayDevice {
   std::vector<std::string> joints;  ///< joint names (gimbal_motor), 1 or 2
   std::vector<int> joint_indices;
   uint8_t node_id = 0;  ///< CAN node id, 1..127
+  std::filesystem::path profile_file;  ///< `profile:` (relative to the scenario) or the standard one
+  DeviceProfile profile;
+  /// `plant_effect: telemetry`: no emulated device publishes this device's physical effect (a
+  /// real or foreign device is on the bus); the gateway turns its telemetry into the effect.
+  bool effect_from_telemetry = false;
+  [[nodiscard]] std::string name() const;  ///< wheel name, or first thruster / joint name
+  [[nodiscard]] std::size_t channels() const noexcept;
 };
 struct GatewayParams {
   std::vector<GatewayDevice> devices;
@@ -106,18 +113,21 @@ struct RwDriverParams {
   std::string wheel;
   int wheel_index = -1;
   uint8_t node_id = 0;
+  std::filesystem::path profile_file;  ///< device profile; its `model:` holds the physics
 };
 
 struct ThrusterDriverParams {
   std::vector<std::string> thrusters;  ///< valve i drives the i-th thruster, at most 8
   std::vector<int> thruster_indices;
   uint8_t node_id = 0;
+  std::filesystem::path profile_file;
 };
 
 struct GimbalDriverParams {
   std::vector<std::string> joints;  ///< axis i drives the i-th joint, 1 or 2
   std::vector<int> joint_indices;
   uint8_t node_id = 0;
+  std::filesystem::path profile_file;
 };
 
 struct NodeEntry {

@@ -1,13 +1,18 @@
-// hil-gimbal-driver: one emulated gimbal-motor device (one or two axes) on the CAN bus. CAN
-// side: RPDO1 torque commands, SYNC, TPDO1 encoder angles, TPDO2 applied torques. Physical side
-// (DDS): reads the joint angles from the plant's truth, publishes the torque each motor really
-// applies as GimbalEffect.
+// hil-gimbal-driver: one emulated two-axis gimbal drive on the CAN bus (one process per node
+// id), a CANopen device built from config/devices/gimbal_motor.eds with the drive physics of
+// GimbalMotorModel (parameters: the device profile's `model:`, joint limits from the spacecraft
+// file). CAN side: NMT, heartbeat, SDO (the gateway sets the control mode), RPDO position /
+// rate / torque commands, TPDO encoder angles, rates and torques after each SYNC, EMCY. Physical
+// side (DDS): joint angles and rates from the plant's truth in, the torque the drive puts on
+// each joint out (GimbalEffect).
 #include <spdlog/spdlog.h>
 
-#include "bus/can/channel.hpp"
-#include "bus/devices/reaction_wheel_pdo.hpp"
-#include "nodes/common/device_loop.hpp"
-#include "nodes/gimbal_driver/gimbal_device.hpp"
+#include <cmath>
+
+#include "nodes/common/canopen_device.hpp"
+#include "nodes/common/truth_follower.hpp"
+#include "nodes/common/yaml_reader.hpp"
+#include "nodes/gimbal_driver/gimbal_model.hpp"
 
 using namespace hil;
 
@@ -18,67 +23,60 @@ int run(node::NodeContext& ctx) {
   const auto& sc = ctx.scenario.spacecraft;
   const bool lockstep = ctx.scenario.time.mode == config::TimeMode::lockstep;
   const int64_t period = ctx.scenario.time.control_period_ns;
+  const std::size_t axes = p.joint_indices.size();
 
-  gimbal_driver::DeviceParams dp;
-  dp.node_id = p.node_id;
-  dp.axis_count = p.joint_indices.size();
+  const auto profile = config::load_device_profile(p.profile_file, config::DeviceKind::gimbal_motor, p.node_id, axes);
+  auto params = gimbal_driver::load_gimbal_params(config::YamlReader::load_file(p.profile_file).at("model"));
+  params.axis_count = axes;
   std::vector<const config::JointSpec*> specs;
   for (const auto& a : sc.appendages) {
     for (const auto& j : a.joints) specs.push_back(&j);
   }
-  for (std::size_t i = 0; i < dp.axis_count; ++i) {
+  for (std::size_t i = 0; i < axes; ++i) {
     const auto& j = *specs[static_cast<std::size_t>(p.joint_indices[i])];
-    dp.axes[i].max_torque_Nm = j.max_torque_Nm;
-    dp.axes[i].min_rad = j.min_rad;
-    dp.axes[i].max_rad = j.max_rad;
+    if (std::isfinite(j.max_torque_Nm)) params.axes[i].max_torque_Nm = j.max_torque_Nm;
+    if (std::isfinite(j.min_rad)) params.axes[i].min_rad = j.min_rad;
+    if (std::isfinite(j.max_rad)) params.axes[i].max_rad = j.max_rad;
   }
-  gimbal_driver::GimbalMotorDevice dev(dp);
+  gimbal_driver::GimbalMotorModel model(params, static_cast<double>(period) * 1e-9);
+  node::CanopenDevice dev(ctx, profile.eds_file, p.node_id, model);
+  model.configure();
 
-  auto can = can::open_channel(ctx.opts.can);
-  const can_filter filters[] = {{devices::rw::kSyncCobId, CAN_SFF_MASK | CAN_EFF_FLAG},
-                                {devices::gimbal::rpdo1_cob_id(p.node_id), CAN_SFF_MASK | CAN_EFF_FLAG}};
-  can->set_filters(filters);
   node::TruthFollower truth(*ctx.participant);
   dds::Writer<msg::GimbalEffect> effect(*ctx.participant);
   std::string names;
   for (const auto& n : p.joints) names += (names.empty() ? "" : ", ") + n;
   ctx.health->publish(msg::NodeState::active, 0, "joints " + names);
-  spdlog::info("gimbal motor [{}] on node id {} ({})", names, p.node_id, can->name());
+  spdlog::info("gimbal drive [{}] on node id 0x{:02x} ({}), profile {}", names, p.node_id, dev.channel().name(),
+               p.profile_file.string());
 
-  uint64_t tx_fail = 0;
-  const int rc = node::run_device_loop(
-      ctx, *can,
-      [&](const can_frame& f, uint8_t* counter) { return node::verdict_of(dev.on_frame(f, counter)); },
+  const int rc = dev.run(
       [&](uint64_t tick) {
-        // The joint angles at this tick (the encoders read the plant).
+        // The encoders and the stops see the plant's joints at this tick.
         const auto& t = truth.at(tick, lockstep);
-        std::array<double, 2> angle{};
-        for (std::size_t i = 0; i < dp.axis_count; ++i) {
-          angle[i] = t.joint_angle_rad[static_cast<std::size_t>(p.joint_indices[i])];
+        if (!truth.valid()) return;
+        for (std::size_t i = 0; i < axes; ++i) {
+          const auto j = static_cast<std::size_t>(p.joint_indices[i]);
+          model.set_joint_state(i, t.joint_angle_rad[j], t.joint_rate_rad_s[j]);
         }
-        const auto& tau = dev.apply(angle);
-        for (std::size_t i = 0; i < dp.axis_count; ++i) {
+      },
+      [&](uint64_t tick) {
+        for (std::size_t i = 0; i < axes; ++i) {
           msg::GimbalEffect e{};
           e.joint = static_cast<uint8_t>(p.joint_indices[i]);
           e.tick = tick;
           e.t_ns = static_cast<int64_t>(tick) * period;
-          e.torque_Nm = tau[i];
+          e.torque_Nm = model.joint_torque_Nm(i);
           if (!effect.write(e)) ctx.health->count_error();
         }
-        if (can->send(dev.angles_frame(angle)) != can::Status::ok ||
-            can->send(dev.applied_frame()) != can::Status::ok) {
-          ++tx_fail;
-          ctx.health->count_error();
-        }
       });
-  const auto& c = dev.counters();
-  ctx.metrics.counter("syncs", static_cast<double>(c.syncs));
-  ctx.metrics.counter("commands", static_cast<double>(c.commands));
-  ctx.metrics.counter("rejected_frames", static_cast<double>(c.rejected));
-  ctx.metrics.counter("torque_limited", static_cast<double>(c.limited));
-  ctx.metrics.counter("at_hard_stop", static_cast<double>(c.at_stop));
+  const auto& c = model.counters();
+  ctx.metrics.counter("torque_limited", static_cast<double>(c.torque_limited));
+  ctx.metrics.counter("rate_cut", static_cast<double>(c.rate_cut));
+  ctx.metrics.counter("at_hard_stop", static_cast<double>(c.at_hard_stop));
+  ctx.metrics.counter("jammed", static_cast<double>(c.jammed));
+  ctx.metrics.counter("emcy_raised", static_cast<double>(c.emcy_raised));
   ctx.metrics.counter("stale_truth", static_cast<double>(truth.stale()));
-  ctx.metrics.counter("tx_failures", static_cast<double>(tx_fail));
   return rc;
 }
 

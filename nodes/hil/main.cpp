@@ -6,6 +6,7 @@
 
 #include <iostream>
 
+#include "nodes/hil/can_tool.hpp"
 #include "nodes/hil/compare.hpp"
 #include "nodes/hil/run_scenario.hpp"
 
@@ -52,6 +53,30 @@ int main(int argc, char** argv) {
   cmd_compare->add_option("--plot", compare_plot,
                           "Also write a PNG of the runs' cumulative jet impulse (needs gnuplot)");
 
+  auto* cmd_can = app.add_subcommand("can", "CAN bus tools against a running bench");
+  cmd_can->require_subcommand(1);
+  hil::launcher::CanSdoOptions sdo;
+  auto* cmd_sdo = cmd_can->add_subcommand(
+      "sdo", "SDO access to one CANopen device: `read NODE INDEX SUB` or `write NODE INDEX SUB "
+             "VALUE`. Exit 0 done, 1 the device aborted the transfer or did not answer, 2 bad input.");
+  std::string sdo_op;
+  cmd_sdo->add_option("operation", sdo_op, "read | write")->required()->check(CLI::IsMember({"read", "write"}));
+  cmd_sdo->add_option("node", sdo.node, "CANopen node id, 1..127 (e.g. 0x11)")->required();
+  cmd_sdo->add_option("index", sdo.index, "object index (e.g. 0x1018)")->required();
+  cmd_sdo->add_option("sub", sdo.sub, "sub-index (e.g. 1)")->required();
+  std::string sdo_value;
+  auto* value_opt = cmd_sdo->add_option("value", sdo_value, "write: value (integer, 0x hex, float or text)");
+  cmd_sdo->add_option("--can", sdo.can,
+                      "The bench's CAN bus: sim:NAME (the userspace bus `hil run` prints) | "
+                      "socketcan:IFACE | auto (vcan0 when the kernel has it)")
+      ->capture_default_str();
+  cmd_sdo->add_option("--type", sdo.type, "u8|u16|u32|i8|i16|i32|f32|str (write: the value's size; "
+                                          "default from --eds)");
+  cmd_sdo->add_option("--eds", sdo.eds, "The device's EDS file: object names and types")->check(CLI::ExistingFile);
+  cmd_sdo->add_option("--timeout-ms", sdo.timeout_ms, "Wait this long for each answer")
+      ->check(CLI::Range(10, 60000))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -64,6 +89,15 @@ int main(int argc, char** argv) {
   run.log_level = log_level;
 
   if (*cmd_run) return hil::launcher::run_scenario(run);
+  if (*cmd_sdo) {
+    sdo.write = sdo_op == "write";
+    if (*value_opt) sdo.value = sdo_value;
+    if (!sdo.write && sdo.value) {
+      std::cerr << "hil can sdo read: takes no VALUE\n";
+      return 2;
+    }
+    return hil::launcher::can_sdo(sdo, std::cout, std::cerr);
+  }
   if (*cmd_compare) {
     return hil::launcher::compare_summaries(compare_files, std::cout, std::cerr, compare_plot);
   }

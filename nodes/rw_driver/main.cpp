@@ -1,11 +1,15 @@
-// hil-rw-driver: one emulated reaction-wheel device on the CAN bus (one process per node id).
-// CAN side: RPDO1 commands, SYNC, TPDO1 telemetry. Physical side (DDS): reads the rotor speed
-// from the plant's truth, publishes the torque it really applies as WheelEffect.
+// hil-rw-driver: one emulated reaction wheel on the CAN bus (one process per node id), a
+// CANopen device built from config/devices/reaction_wheel.eds with the drive physics of
+// ReactionWheelModel (parameters: the device profile's `model:`, wheel size from the spacecraft
+// file). CAN side: NMT, heartbeat, SDO, RPDO torque command, TPDO telemetry after each SYNC,
+// EMCY. Physical side (DDS): the rotor speed from the plant's truth in, the net torque the drive
+// puts on the rotor out (WheelEffect).
 #include <spdlog/spdlog.h>
 
-#include "bus/can/channel.hpp"
-#include "nodes/common/device_loop.hpp"
-#include "nodes/rw_driver/reaction_wheel_device.hpp"
+#include "nodes/common/canopen_device.hpp"
+#include "nodes/common/truth_follower.hpp"
+#include "nodes/common/yaml_reader.hpp"
+#include "nodes/rw_driver/reaction_wheel_model.hpp"
 
 using namespace hil;
 
@@ -13,48 +17,47 @@ namespace {
 
 int run(node::NodeContext& ctx) {
   const auto& p = ctx.entry->rw_driver;
-  const auto& wheel = ctx.scenario.spacecraft.wheels[static_cast<std::size_t>(p.wheel_index)];
+  const auto wi = static_cast<std::size_t>(p.wheel_index);
+  const auto& wheel = ctx.scenario.spacecraft.wheels[wi];
   const bool lockstep = ctx.scenario.time.mode == config::TimeMode::lockstep;
   const int64_t period = ctx.scenario.time.control_period_ns;
 
-  rw_driver::ReactionWheelDevice dev({p.node_id, wheel.max_torque_Nm, wheel.max_speed_rad_s});
-  auto can = can::open_channel(ctx.opts.can);
-  const can_filter filters[] = {{devices::rw::kSyncCobId, CAN_SFF_MASK | CAN_EFF_FLAG},
-                                {devices::rw::rpdo1_cob_id(p.node_id), CAN_SFF_MASK | CAN_EFF_FLAG}};
-  can->set_filters(filters);
+  const auto profile = config::load_device_profile(p.profile_file, config::DeviceKind::reaction_wheel, p.node_id, 1);
+  auto params = rw_driver::load_reaction_wheel_params(config::YamlReader::load_file(p.profile_file).at("model"));
+  params.max_torque_Nm = wheel.max_torque_Nm;
+  params.max_speed_rad_s = wheel.max_speed_rad_s;
+  rw_driver::ReactionWheelModel model(params, static_cast<double>(period) * 1e-9);
+  node::CanopenDevice dev(ctx, profile.eds_file, p.node_id, model);
+  model.configure();
 
   node::TruthFollower truth(*ctx.participant);
   dds::Writer<msg::WheelEffect> effect(*ctx.participant);
   ctx.health->publish(msg::NodeState::active, 0, "wheel " + p.wheel);
-  spdlog::info("reaction wheel '{}' on node id {} ({}), limits {} N m, {} rad/s", p.wheel,
-               p.node_id, can->name(), wheel.max_torque_Nm, wheel.max_speed_rad_s);
+  spdlog::info("reaction wheel '{}' on node id 0x{:02x} ({}), limits {} N m, {} rad/s, profile {}", p.wheel,
+               p.node_id, dev.channel().name(), wheel.max_torque_Nm, wheel.max_speed_rad_s,
+               p.profile_file.string());
 
-  uint64_t tx_fail = 0;
-  const int rc = node::run_device_loop(
-      ctx, *can,
-      [&](const can_frame& f, uint8_t* counter) { return node::verdict_of(dev.on_frame(f, counter)); },
+  const int rc = dev.run(
       [&](uint64_t tick) {
-        // The rotor speed at this tick (the tachometer reads the plant).
+        // The tachometer and the bearings see the plant's rotor at this tick.
         const auto& t = truth.at(tick, lockstep);
-        const double speed = truth.valid() ? t.wheel_speed_rad_s[static_cast<std::size_t>(p.wheel_index)] : 0.0;
+        model.set_rotor_speed(truth.valid() ? t.wheel_speed_rad_s[wi] : 0.0);
+      },
+      [&](uint64_t tick) {
         msg::WheelEffect e{};
         e.wheel = static_cast<uint8_t>(p.wheel_index);
         e.tick = tick;
         e.t_ns = static_cast<int64_t>(tick) * period;
-        e.torque_Nm = dev.apply(speed);
+        e.torque_Nm = model.rotor_torque_Nm();
         if (!effect.write(e)) ctx.health->count_error();
-        if (can->send(dev.telemetry(speed)) != can::Status::ok) {
-          ++tx_fail;
-          ctx.health->count_error();
-        }
       });
-  const auto& c = dev.counters();
-  ctx.metrics.counter("syncs", static_cast<double>(c.syncs));
-  ctx.metrics.counter("commands", static_cast<double>(c.commands));
-  ctx.metrics.counter("rejected_frames", static_cast<double>(c.rejected));
+  const auto& c = model.counters();
   ctx.metrics.counter("saturations", static_cast<double>(c.saturations));
+  ctx.metrics.counter("overspeed_emcys", static_cast<double>(c.overspeed_emcys));
+  ctx.metrics.counter("overcurrent_emcys", static_cast<double>(c.overcurrent_emcys));
+  ctx.metrics.counter("overtemperature_emcys", static_cast<double>(c.overtemperature_emcys));
   ctx.metrics.counter("stale_truth", static_cast<double>(truth.stale()));
-  ctx.metrics.counter("tx_failures", static_cast<double>(tx_fail));
+  ctx.metrics.counter("final_temperature_C", model.temperature_C());
   return rc;
 }
 

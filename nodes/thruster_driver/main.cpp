@@ -1,12 +1,14 @@
-// hil-thruster-driver: one emulated thruster-valve device on the CAN bus driving several
-// valves. CAN side: RPDO on-time commands, SYNC, TPDO delivered on-times. Physical side (DDS):
-// one ThrusterEffect per valve and SYNC — the firing the plant integrates.
+// hil-thruster-driver: one emulated thruster-valve bank on the CAN bus (up to 8 valves behind a
+// latch valve, one process per node id), a CANopen device built from
+// config/devices/thruster_valve.eds with the valve and thrust physics of ThrusterValveModel
+// (parameters: the device profile's `model:`, thrusters from the spacecraft file). CAN side:
+// NMT, heartbeat, SDO, RPDO on-time commands, TPDO delivered on-times after each SYNC, EMCY.
+// Physical side (DDS): the impulse-equivalent on-time each valve really delivered (ThrusterEffect).
 #include <spdlog/spdlog.h>
 
-#include "bus/can/channel.hpp"
-#include "bus/devices/reaction_wheel_pdo.hpp"
-#include "nodes/common/device_loop.hpp"
-#include "nodes/thruster_driver/valve_device.hpp"
+#include "nodes/common/canopen_device.hpp"
+#include "nodes/common/yaml_reader.hpp"
+#include "nodes/thruster_driver/valve_model.hpp"
 
 using namespace hil;
 
@@ -17,63 +19,48 @@ int run(node::NodeContext& ctx) {
   const auto& sc = ctx.scenario.spacecraft;
   const int64_t period = ctx.scenario.time.control_period_ns;
 
-  thruster_driver::DeviceParams dp;
-  dp.node_id = p.node_id;
-  dp.valve_count = p.thruster_indices.size();
-  dp.period_s = static_cast<double>(period) * 1e-9;
-  for (std::size_t i = 0; i < dp.valve_count; ++i) {
+  const auto profile = config::load_device_profile(p.profile_file, config::DeviceKind::thruster_valve, p.node_id,
+                                                   p.thruster_indices.size());
+  auto params = thruster_driver::load_valve_params(config::YamlReader::load_file(p.profile_file).at("model"));
+  params.valve_count = p.thruster_indices.size();
+  for (std::size_t i = 0; i < params.valve_count; ++i) {
     const auto& t = sc.thrusters[static_cast<std::size_t>(p.thruster_indices[i])];
-    dp.valves[i] = {t.thrust_N, t.min_on_time_s, t.isp_s, t.nozzle_count()};
+    params.valves[i] = {t.thrust_N, t.nozzle_count(), t.isp_s, t.min_on_time_s};
   }
-  thruster_driver::ThrusterValveDevice dev(dp);
+  thruster_driver::ThrusterValveModel model(params, static_cast<double>(period) * 1e-9);
+  node::CanopenDevice dev(ctx, profile.eds_file, p.node_id, model);
+  model.configure();
 
-  auto can = can::open_channel(ctx.opts.can);
-  std::vector<can_filter> filters{{devices::rw::kSyncCobId, CAN_SFF_MASK | CAN_EFF_FLAG}};
-  for (int pdo = 0; pdo < dev.pdo_count(); ++pdo) {
-    filters.push_back({devices::valve::rpdo_cob_id(p.node_id, pdo), CAN_SFF_MASK | CAN_EFF_FLAG});
-  }
-  can->set_filters(filters);
   dds::Writer<msg::ThrusterEffect> effect(*ctx.participant);
-
   std::string names;
   for (const auto& n : p.thrusters) names += (names.empty() ? "" : ", ") + n;
   ctx.health->publish(msg::NodeState::active, 0, "valves " + names);
-  spdlog::info("thruster valves [{}] on node id {} ({})", names, p.node_id, can->name());
+  spdlog::info("thruster valves [{}] on node id 0x{:02x} ({}), profile {}", names, p.node_id,
+               dev.channel().name(), p.profile_file.string());
 
-  uint64_t tx_fail = 0;
-  const int rc = node::run_device_loop(
-      ctx, *can,
-      [&](const can_frame& f, uint8_t* counter) { return node::verdict_of(dev.on_frame(f, counter)); },
-      [&](uint64_t tick) {
-        const auto& delivered = dev.fire();
-        for (std::size_t i = 0; i < dp.valve_count; ++i) {
-          msg::ThrusterEffect e{};
-          e.thruster = static_cast<uint8_t>(p.thruster_indices[i]);
-          e.tick = tick;
-          e.t_ns = static_cast<int64_t>(tick) * period;
-          e.on_time_s = delivered[i];
-          e.thrust_N = dp.valves[i].thrust_N;
-          if (!effect.write(e)) ctx.health->count_error();
-        }
-        for (int pdo = 0; pdo < dev.pdo_count(); ++pdo) {
-          if (can->send(dev.telemetry(pdo)) != can::Status::ok) {
-            ++tx_fail;
-            ctx.health->count_error();
-          }
-        }
-      });
-  const auto& c = dev.counters();
-  ctx.metrics.counter("syncs", static_cast<double>(c.syncs));
+  const int rc = dev.run(nullptr, [&](uint64_t tick) {
+    for (std::size_t i = 0; i < params.valve_count; ++i) {
+      msg::ThrusterEffect e{};
+      e.thruster = static_cast<uint8_t>(p.thruster_indices[i]);
+      e.tick = tick;
+      e.t_ns = static_cast<int64_t>(tick) * period;
+      e.on_time_s = model.delivered_on_time_s(i);
+      e.thrust_N = model.thrust_N(i);
+      if (!effect.write(e)) ctx.health->count_error();
+    }
+  });
+  const auto& c = model.counters();
   ctx.metrics.counter("commands", static_cast<double>(c.commands));
-  ctx.metrics.counter("rejected_frames", static_cast<double>(c.rejected));
   ctx.metrics.counter("below_min_on_time", static_cast<double>(c.below_min));
   ctx.metrics.counter("clipped", static_cast<double>(c.clipped));
+  ctx.metrics.counter("ignored_while_stopped", static_cast<double>(c.ignored));
+  ctx.metrics.counter("faults_detected", static_cast<double>(c.faults_detected));
   ctx.metrics.counter("impulse_Ns", c.impulse_Ns);
-  ctx.metrics.counter("propellant_kg", c.propellant_kg);
+  ctx.metrics.counter("propellant_kg", c.propellant_used_kg);
+  ctx.metrics.counter("propellant_left_kg", model.propellant_kg());
   double cycles = 0;
   for (auto n : c.cycles) cycles += n;
   ctx.metrics.counter("valve_cycles", cycles);
-  ctx.metrics.counter("tx_failures", static_cast<double>(tx_fail));
   return rc;
 }
 

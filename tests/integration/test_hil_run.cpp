@@ -108,11 +108,16 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
   EXPECT_LT(m["momentum_drift_rel"].get<double>(), 1e-6);
   EXPECT_GT(m["initial_rate_rad_s"].get<double>(), m["final_rate_rad_s"].get<double>());
   // Lockstep: every tick went through CAN — 2 RPDO + 1 SYNC sent and 2 TPDO received per tick,
-  // for the 300 ticks and the final state (tick 300) the flight software still answers.
+  // for the 300 ticks and the final state (tick 300) the flight software still answers. Before
+  // them the gateway booted each wheel: NMT reset communication, three SDO reads of the
+  // identity (vendor, product, revision), two SDO writes of its profile (0x1019, 0x2000), NMT
+  // start.
   for (const auto& n : s["nodes"]) {
     EXPECT_EQ(n["exit_code"], 0) << n.dump();
     if (n["name"] == "can-gateway") {
-      EXPECT_EQ(n["counters"]["can_frames_tx"].get<double>(), 301 * 3) << n.dump();
+      EXPECT_EQ(n["counters"]["syncs_sent"].get<double>(), 301) << n.dump();
+      EXPECT_EQ(n["counters"]["can_frames_tx"].get<double>(), 301 * 3 + 2 * (1 + 3 + 2 + 1)) << n.dump();
+      EXPECT_EQ(n["counters"]["heartbeat_timeouts"].get<double>(), 0) << n.dump();
     }
     if (n["name"] == "rw-x") {
       EXPECT_EQ(n["counters"]["syncs"].get<double>(), 301) << n.dump();

@@ -15,7 +15,7 @@ root = pathlib.Path(sys.argv[1])
 expected = {
     "reaction_wheel.eds": (0x2001, 0x2100, 2, 2),
     "thruster_valve.eds": (0x2000, 0x2100, 4, 5),
-    "gimbal_motor.eds": (0x2001, 0x2100, 2, 3),
+    "gimbal_motor.eds": (0x2001, 0x2100, 3, 4),
 }
 for name, (rx_obj, tx_obj, n_rx, n_tx) in expected.items():
     od = canopen.objectdictionary.import_od(str(root / name), node_id=0x11)

@@ -180,7 +180,7 @@ TEST_P(DeviceEds, ParsesBuildsAndBootsAsANode) {
 INSTANTIATE_TEST_SUITE_P(ConfigDevices, DeviceEds,
                          ::testing::Values(DeviceFile{"reaction_wheel.eds", 0x00010000, 1, 2, 2},
                                            DeviceFile{"thruster_valve.eds", 0x00020000, 2, 4, 5},
-                                           DeviceFile{"gimbal_motor.eds", 0x00030000, 3, 2, 3}),
+                                           DeviceFile{"gimbal_motor.eds", 0x00030000, 3, 3, 4}),
                          [](const auto& param_info) {
                            std::string s = param_info.param.file;
                            return s.substr(0, s.find('.'));
@@ -221,7 +221,7 @@ TEST(Eds, ThrusterAndGimbalObjects) {
       load_object_dictionary(source_path("config/devices/gimbal_motor.eds"), 0x31);
   EXPECT_EQ(gm.find(0x2100, 2)->type(), DataType::integer32);
   EXPECT_EQ(gm.get<uint8_t>(0x1802, 2), 10);  // TPDO3 every 10th SYNC
-  EXPECT_EQ(gm.find(0x2001, 1)->low_limit(), -523599.0);
+  EXPECT_EQ(gm.find(0x2001, 1)->low_limit(), -3141593.0);
 }
 
 // --- Errors name file, line and section ------------------------------------------------------

@@ -1,13 +1,12 @@
 // PDOs: the CiA 301 mapping procedure by SDO and its validation, SYNC-driven RPDO application,
 // TPDO transmission every n SYNCs / SYNC start value / acyclic / event-driven with inhibit and
-// event timer, PDO length errors and RPDO deadline EMCYs, and the reaction wheel's default
-// mapping against the existing bus/devices/reaction_wheel_pdo.hpp layout.
+// event timer, PDO length errors and RPDO deadline EMCYs, and the default PDO frames of the
+// reaction wheel EDS, byte for byte.
 #include <gtest/gtest.h>
 
 #include "bus/canopen/eds.hpp"
 #include "bus/canopen/node.hpp"
 #include "bus/canopen/pdo.hpp"
-#include "bus/devices/reaction_wheel_pdo.hpp"
 #include "tests/bus/canopen/canopen_test_util.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -319,8 +318,9 @@ struct WheelModel : NodeApplication {
 };
 }  // namespace
 
-TEST(ReactionWheelEds, DefaultMappingKeepsTheExistingPdoLayout) {
-  namespace rw = hil::devices::rw;
+TEST(ReactionWheelEds, DefaultMappingGivesTheDocumentedFrames) {
+  // The wheel's frames byte for byte as bus/canopen/README.md and the EDS comments document
+  // them (what a real device in its place must send and accept).
   const uint8_t id = 0x11;
   WheelModel model;
   Node node(load_object_dictionary(hil::test::source_path("config/devices/reaction_wheel.eds"), id),
@@ -330,18 +330,12 @@ TEST(ReactionWheelEds, DefaultMappingKeepsTheExistingPdoLayout) {
   (void)node.on_frame(encode_nmt(NmtCommand::start, 0), 0);
   drain(node.tx());
   model.speed_mrad_s = -1000;
-  ASSERT_EQ(node.on_frame(rw::encode_command(id, {0.012345}), 1), RxResult::handled);
-  ASSERT_EQ(node.on_frame(rw::encode_sync(0), 2), RxResult::handled);
+  // RPDO1: torque command 12345 [1e-6 N m] in bytes 0-3, bytes 4-7 reserved.
+  ASSERT_EQ(node.on_frame(F(0x211, {0x39, 0x30, 0, 0, 0, 0, 0, 0}), 1), RxResult::handled);
+  ASSERT_EQ(node.on_frame(make_frame(0x080, 0), 2), RxResult::handled);
   EXPECT_EQ(node.od().get<int32_t>(0x2001, 0), 12345);
   const auto out = drain(node.tx());
   ASSERT_EQ(out.size(), 1u);
-  const auto t = rw::decode_telemetry(id, out[0]);
-  ASSERT_TRUE(t);
-  EXPECT_DOUBLE_EQ(t->speed_rad_s, -1.0);
-  EXPECT_NEAR(t->torque_Nm, 0.012345, 1e-12);
-  // The device's telemetry frame is what the existing encoder produces.
-  const can_frame ref = rw::encode_telemetry(id, {-1.0, 0.012345});
-  EXPECT_EQ(std::vector<uint8_t>(out[0].data, out[0].data + 8),
-            std::vector<uint8_t>(ref.data, ref.data + 8));
-  EXPECT_EQ(out[0].can_id, rw::tpdo1_cob_id(id));
+  // TPDO1: measured speed -1000 [1e-3 rad/s], applied torque 12345 [1e-6 N m].
+  EXPECT_TRUE(FrameIs(out[0], 0x191, {0x18, 0xFC, 0xFF, 0xFF, 0x39, 0x30, 0, 0}));
 }

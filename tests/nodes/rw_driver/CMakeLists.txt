@@ -1,4 +1,5 @@
-add_executable(test_reaction_wheel_device test_reaction_wheel_device.cpp)
-target_link_libraries(test_reaction_wheel_device PRIVATE hil::rw_driver hil::test_support)
-hil_set_warnings(test_reaction_wheel_device)
-gtest_discover_tests(test_reaction_wheel_device PROPERTIES LABELS unit)
+add_executable(test_reaction_wheel_model test_reaction_wheel_model.cpp)
+target_link_libraries(test_reaction_wheel_model PRIVATE hil::rw_model hil::test_support
+  hil::test_alloc_counter)
+hil_set_warnings(test_reaction_wheel_model)
+gtest_discover_tests(test_reaction_wheel_model PROPERTIES LABELS unit)

@@ -1,0 +1,61 @@
+#pragma once
+/// @file canopen_device.hpp
+/// The process runtime of every emulated CANopen device: a canopen::Node built from the
+/// device's EDS (config/devices/*.eds) with a DeviceModel as its application, on one CAN
+/// channel. It boots the node (boot-up message, pre-operational: the gateway starts it), pushes
+/// every received frame and the monotonic time into it, sends what it queues (heartbeat, SDO
+/// answers, EMCY, TPDOs), and numbers the SYNCs: SYNC n of the run is control tick n (checked
+/// against the SYNC counter when there is one).
+///
+/// Around each SYNC the caller's hooks run outside the stack's callbacks: `before_sync(tick)`
+/// reads the plant (it may wait, in lockstep, for the plant's state of that tick) and sets the
+/// model's inputs; `after_sync(tick)` publishes the model's physical effect. When the node is
+/// stopped (NMT) the model still steps (see device_model.hpp), so the plant gets an effect for
+/// every tick.
+///
+/// Run-time faults are counted and logged (throttled), never fatal: malformed frames addressed
+/// to the node, SYNC counter mismatches, send failures. Counters go into the metrics file.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+
+#include "bus/can/channel.hpp"
+#include "bus/canopen/node.hpp"
+#include "nodes/common/device_model.hpp"
+#include "nodes/common/node_runtime.hpp"
+
+namespace hil::node {
+
+class CanopenDevice {
+ public:
+  /// Loads the EDS for `node_id` (throws canopen::EdsError / std::invalid_argument naming the
+  /// file and object), opens the context's CAN channel with filters for the node's frames,
+  /// builds the node and attaches `model`. The model's configure() may run after this and
+  /// before run().
+  CanopenDevice(NodeContext& ctx, const std::filesystem::path& eds, uint8_t node_id,
+                DeviceModel& model);
+  ~CanopenDevice();
+  CanopenDevice(const CanopenDevice&) = delete;
+  CanopenDevice& operator=(const CanopenDevice&) = delete;
+
+  [[nodiscard]] canopen::Node& node() noexcept { return *node_; }
+  [[nodiscard]] can::Channel& channel() noexcept { return *can_; }
+
+  /// Boots the node and serves the bus until stop_requested(). Returns 0 at a stop, 1 when the
+  /// CAN channel closed.
+  int run(const std::function<void(uint64_t tick)>& before_sync,
+          const std::function<void(uint64_t tick)>& after_sync);
+
+ private:
+  void drain() noexcept;
+
+  NodeContext& ctx_;
+  DeviceModel& model_;
+  std::unique_ptr<can::Channel> can_;
+  std::unique_ptr<canopen::Node> node_;
+  uint64_t tx_failures_ = 0;
+};
+
+}  // namespace hil::node

@@ -1,9 +1,0 @@
-add_executable(test_reaction_wheel_pdo test_reaction_wheel_pdo.cpp)
-target_link_libraries(test_reaction_wheel_pdo PRIVATE hil::bus_devices hil::test_support)
-hil_set_warnings(test_reaction_wheel_pdo)
-gtest_discover_tests(test_reaction_wheel_pdo PROPERTIES LABELS unit)
-
-add_executable(test_valve_gimbal_pdo test_valve_gimbal_pdo.cpp)
-target_link_libraries(test_valve_gimbal_pdo PRIVATE hil::bus_devices hil::test_support)
-hil_set_warnings(test_valve_gimbal_pdo)
-gtest_discover_tests(test_valve_gimbal_pdo PROPERTIES LABELS unit)
