@@ -346,6 +346,7 @@ void SimBusServer::account(const can_frame& frame, std::int64_t start_ns,
   const std::int64_t dt = load_.add(frame, start_ns);
   wire_free_ns_ = start_ns + dt;
   frames_.fetch_add(1, std::memory_order_relaxed);
+  if ((frame.can_id & CAN_EFF_FLAG) == 0) ++frames_by_id_[frame.can_id & CAN_SFF_MASK];
   bits_.store(load_.bits(), std::memory_order_relaxed);
   busy_ns_.store(load_.busy_ns(), std::memory_order_relaxed);
   span_ns_.store(load_.span_ns(), std::memory_order_relaxed);

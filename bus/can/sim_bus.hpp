@@ -134,6 +134,9 @@ class SimBusServer {
                                       ///< (accounting only: the wait a real wire would impose)
   };
   [[nodiscard]] Stats stats() const noexcept;
+  /// Frames forwarded per 11-bit identifier (extended frames not counted here): a bus
+  /// analyser's view, for comparing traffic with another capture. Read after run() returned.
+  [[nodiscard]] const std::array<std::uint64_t, 2048>& frames_by_id() const noexcept { return frames_by_id_; }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] const SimBusOptions& options() const noexcept { return options_; }
 
@@ -182,6 +185,7 @@ class SimBusServer {
   std::vector<Client> clients_;
   std::uint64_t next_client_number_ = 1;
   std::atomic<std::uint64_t> frames_{0};
+  std::array<std::uint64_t, 2048> frames_by_id_{};
   std::atomic<std::uint64_t> rejected_{0};
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> clients_connected_{0};

@@ -85,6 +85,14 @@ int main(int argc, char** argv) {
       "{:.1f} % (peak {:.1f} %)",
       bus, s.frames, s.rejected, s.dropped, s.clients_connected, 100.0 * load, 100.0 * s.peak_load);
   if (!metrics_path.empty()) {
+    nlohmann::ordered_json by_id = nlohmann::ordered_json::object();
+    const auto& ids = server->frames_by_id();
+    for (std::size_t id = 0; id < ids.size(); ++id) {
+      if (ids[id] == 0) continue;
+      char key[8];
+      std::snprintf(key, sizeof key, "0x%03zX", id);
+      by_id[key] = ids[id];
+    }
     const nlohmann::ordered_json doc = {
         {"node", "canbus"},
         {"metrics",
@@ -99,6 +107,7 @@ int main(int argc, char** argv) {
           {"rejected", s.rejected},
           {"dropped", s.dropped},
           {"clients_connected", s.clients_connected}}},
+        {"frames_by_id", by_id},
         {"wire",
          {{"bitrate_bps", options.bitrate_bps},
           {"wire_timing", options.wire_timing},

@@ -110,7 +110,9 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   m.counter("syncs", static_cast<double>(tick));
   m.counter("syncs_while_stopped", static_cast<double>(stopped_syncs));
   m.counter("sync_counter_mismatches", static_cast<double>(mismatches));
-  m.counter("rejected_frames", static_cast<double>(rejected + c.rejected));
+  // The node counts every malformed frame it was given (SYNCs included); `rejected` above only
+  // throttles the log.
+  m.counter("rejected_frames", static_cast<double>(c.rejected));
   m.counter("rx_errors", static_cast<double>(rx_errors));
   m.counter("tx_failures", static_cast<double>(tx_failures_));
   m.counter("nmt_commands", static_cast<double>(c.nmt_commands));

@@ -531,6 +531,23 @@ Scenario load_scenario(const std::filesystem::path& file) {
                             ") is not in the can-gateway's devices");
     }
   }
+  // Each actuator's effect has exactly one source: its emulated device, or (plant_effect:
+  // telemetry) the gateway from the device's reports.
+  if (!gateways.empty()) {
+    for (const auto& g : gateways.front()->gateway.devices) {
+      const bool emulated = driver_ids.count(g.node_id) != 0;
+      if (g.effect_from_telemetry && emulated) {
+        throw nodes_key.error("device " + g.name() + " (node id " + std::to_string(g.node_id) +
+                              ") has plant_effect: telemetry and an emulated driver node: the plant "
+                              "would get its effect twice");
+      }
+      if (!g.effect_from_telemetry && !emulated) {
+        throw nodes_key.error("device " + g.name() + " (node id " + std::to_string(g.node_id) +
+                              ") has no driver node publishing its effect: add its driver node, or "
+                              "give it plant_effect: telemetry (a real device on the bus)");
+      }
+    }
+  }
 
   if (auto crit = root.find("criteria")) {
     for (const auto& c : crit->elements()) {

@@ -136,6 +136,16 @@ int run(node::NodeContext& ctx) {
   for (const auto* d : sc.nodes_of(config::NodeType::thruster_driver)) {
     for (int i : d->thruster_driver.thruster_indices) driven_thrusters.insert(static_cast<std::size_t>(i));
   }
+  // Devices with no emulator behind them (a real or foreign device on the bus): the gateway
+  // publishes their effect from their telemetry.
+  for (const auto* g : sc.nodes_of(config::NodeType::can_gateway)) {
+    for (const auto& d : g->gateway.devices) {
+      if (!d.effect_from_telemetry) continue;
+      if (d.kind == config::DeviceKind::reaction_wheel) driven_wheels.insert(static_cast<std::size_t>(d.wheel_index));
+      for (int i : d.thruster_indices) driven_thrusters.insert(static_cast<std::size_t>(i));
+      for (int i : d.joint_indices) driven_joints.insert(static_cast<std::size_t>(i));
+    }
+  }
   dynamics::EffectInputs<msg::WheelEffect, msg::kMaxWheels> wheels(driven_wheels);
   dynamics::EffectInputs<msg::ThrusterEffect, msg::kMaxThrusters> jets(driven_thrusters);
   dynamics::EffectInputs<msg::GimbalEffect, msg::kMaxJoints> gimbals(driven_joints);
@@ -296,6 +306,9 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("ticks", static_cast<double>(sc.ticks));
   ctx.metrics.counter("wall_time_s", wall_s);
   ctx.metrics.counter("stale_effects", static_cast<double>(wheels.stale() + jets.stale() + gimbals.stale()));
+  if (const uint64_t u = wheels.unknown() + jets.unknown() + gimbals.unknown(); u > 0) {
+    spdlog::warn("{} effect samples for actuators no device of the scenario drives were ignored", u);
+  }
   ctx.metrics.counter("unknown_effects",
                       static_cast<double>(wheels.unknown() + jets.unknown() + gimbals.unknown()));
   ctx.metrics.counter("late_ticks", static_cast<double>(late_ticks));

@@ -133,8 +133,8 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
   // Plots from the run's time series, listed in the summary.
   ASSERT_TRUE(s.contains("plots"));
   EXPECT_GE(s["plots"].size(), 2u) << s["plots"].dump();
-  for (const auto& p : s["plots"]) {
-    EXPECT_GT(std::filesystem::file_size(out / p.get<std::string>()), 1000u) << p;
+  for (const auto& plot : s["plots"]) {
+    EXPECT_GT(std::filesystem::file_size(out / plot.get<std::string>()), 1000u) << plot;
   }
   // truth.csv: a header and one row per tick plus the initial state.
   std::ifstream csv(out / "truth.csv");
@@ -279,4 +279,117 @@ TEST(HilRun, LockstepRunsAreBitIdentical) {
   }
   ASSERT_GT(csv[0].size(), 10000u);
   EXPECT_TRUE(csv[0] == csv[1]) << "truth.csv differs between two lockstep runs";
+}
+
+// --- The CANopen side of a running bench -----------------------------------------------------
+
+namespace {
+const std::string kBench = std::string(HIL_SOURCE_DIR) + "/tests/integration/data/bench_realtime.yaml";
+
+// Waits until the gateway has booted every device (its log says so).
+bool wait_gateway_active(const std::filesystem::path& out, std::chrono::seconds limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < until) {
+    if (slurp(out / "logs" / "can-gateway.log").find("CANopen devices operational") != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+struct ToolResult {
+  int rc;
+  std::string text;
+};
+ToolResult run_tool(const TempDir& dir, const std::vector<std::string>& args) {
+  static int n = 0;
+  const auto f = dir.path() / ("tool" + std::to_string(n++) + ".txt");
+  auto p = spawn_hil(args, f);
+  const int rc = wait_exit(p.pid, std::chrono::seconds(20));
+  return {rc, slurp(f)};
+}
+}  // namespace
+
+TEST(HilCanSdo, ReadsAndWritesADeviceOfARunningBench) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  const std::string bus = "sim:hil-sdo-test-" + std::to_string(getpid());
+  auto p = spawn_hil({"run", kBench, "--out", out.string(), "--can", bus, "--domain", "226"},
+                     dir.path() / "hil.txt");
+  ASSERT_TRUE(wait_gateway_active(out, std::chrono::seconds(30))) << slurp(dir.path() / "hil.txt");
+  const std::string eds = std::string(HIL_SOURCE_DIR) + "/config/devices/reaction_wheel.eds";
+
+  auto r = run_tool(dir, {"can", "sdo", "read", "0x11", "0x1018", "2", "--can", bus});
+  EXPECT_EQ(r.rc, 0) << r.text;
+  EXPECT_NE(r.text.find("node 17 0x1018sub2 = 1 (0x00000001)"), std::string::npos) << r.text;
+  // A segmented upload (the device name is longer than 4 bytes), named and typed from the EDS.
+  r = run_tool(dir, {"can", "sdo", "read", "0x12", "0x1008", "0", "--can", bus, "--eds", eds});
+  EXPECT_EQ(r.rc, 0) << r.text;
+  EXPECT_NE(r.text.find("(Manufacturer device name) = \"HIL reaction wheel\""), std::string::npos) << r.text;
+  // Write the torque limit, read it back.
+  r = run_tool(dir, {"can", "sdo", "write", "0x11", "0x2200", "0", "50000", "--can", bus, "--eds", eds});
+  EXPECT_EQ(r.rc, 0) << r.text;
+  r = run_tool(dir, {"can", "sdo", "read", "0x11", "0x2200", "0", "--can", bus, "--eds", eds});
+  EXPECT_NE(r.text.find("= 50000"), std::string::npos) << r.text;
+  // The device refuses: a missing object, a read-only one, a value outside the EDS limits.
+  r = run_tool(dir, {"can", "sdo", "read", "0x11", "0x2999", "0", "--can", bus});
+  EXPECT_EQ(r.rc, 1) << r.text;
+  EXPECT_NE(r.text.find("0x06020000: object does not exist"), std::string::npos) << r.text;
+  r = run_tool(dir, {"can", "sdo", "write", "0x11", "0x2100", "0", "5", "--type", "i32", "--can", bus});
+  EXPECT_EQ(r.rc, 1) << r.text;
+  EXPECT_NE(r.text.find("0x06010002"), std::string::npos) << r.text;
+  r = run_tool(dir, {"can", "sdo", "write", "0x11", "0x2000", "0", "7", "--type", "u8", "--can", bus});
+  EXPECT_EQ(r.rc, 1) << r.text;
+  EXPECT_NE(r.text.find("0x06090030"), std::string::npos) << r.text;
+  // Nobody answers for node 0x55; bad input is exit 2 and nothing is sent.
+  r = run_tool(dir, {"can", "sdo", "read", "0x55", "0x1018", "1", "--can", bus, "--timeout-ms", "200"});
+  EXPECT_EQ(r.rc, 1) << r.text;
+  EXPECT_NE(r.text.find("no SDO answer"), std::string::npos) << r.text;
+  r = run_tool(dir, {"can", "sdo", "write", "0x11", "0x2200", "0", "5", "--can", bus});
+  EXPECT_EQ(r.rc, 2) << r.text;
+  EXPECT_NE(r.text.find("give --type"), std::string::npos) << r.text;
+  r = run_tool(dir, {"can", "sdo", "read", "200", "0x1018", "1", "--can", bus});
+  EXPECT_EQ(r.rc, 2) << r.text;
+
+  // A device that stops answering is a missed heartbeat with its lateness, then it is back.
+  const pid_t dev = find_node(out, "rw-y");
+  ASSERT_GT(dev, 0);
+  kill(dev, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  kill(dev, SIGCONT);
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(60)), 0) << slurp(dir.path() / "hil.txt");
+  const std::string gw = slurp(out / "logs" / "can-gateway.log");
+  EXPECT_NE(gw.find("device rw_y (node 18): heartbeat missed (500 ms consumer time"), std::string::npos) << gw;
+  EXPECT_NE(gw.find("device rw_y (node 18): heartbeat back"), std::string::npos) << gw;
+  const json s = read_summary(out);
+  for (const auto& n : s["nodes"]) {
+    if (n["name"] == "can-gateway") {
+      EXPECT_GE(n["counters"]["heartbeat_timeouts"].get<double>(), 1) << n.dump();
+    }
+  }
+}
+
+TEST(HilRun, DeviceWithAnotherIdentityFailsTheRunNamingIt) {
+  TempDir dir;
+  // A profile expecting product code 0x99 where the emulated wheel reports 1.
+  std::string profile = slurp(std::string(HIL_SOURCE_DIR) + "/config/devices/reaction_wheel.yaml");
+  const std::string from = "product_code: 0x00000001";
+  ASSERT_NE(profile.find(from), std::string::npos);
+  profile.replace(profile.find(from), from.size(), "product_code: 0x00000099");
+  dir.write("wheel.yaml", profile);
+  std::filesystem::copy_file(std::string(HIL_SOURCE_DIR) + "/config/devices/reaction_wheel.eds",
+                             dir.path() / "reaction_wheel.eds");
+  std::string text = slurp(kShort);
+  const std::string dev = "{wheel: rw_y, node_id: 0x12}";
+  text.replace(text.find(dev), dev.size(), "{wheel: rw_y, node_id: 0x12, profile: " + (dir.path() / "wheel.yaml").string() + "}");
+  const std::string sc_from = "../../../config/spacecraft/";
+  text.replace(text.find(sc_from), sc_from.size(), std::string(HIL_SOURCE_DIR) + "/config/spacecraft/");
+  const auto file = dir.write("other_identity.yaml", text);
+  const auto out = dir.path() / "run";
+  auto p = spawn_hil({"run", file.string(), "--out", out.string(), "--domain", "227"},
+                     dir.path() / "hil.txt");
+  EXPECT_EQ(wait_exit(p.pid, std::chrono::seconds(60)), 1);
+  const std::string msg = slurp(dir.path() / "hil.txt");
+  EXPECT_NE(msg.find("device rw_y (node 18): identity 0x1018 vendor 0x00000000 product 0x00000001"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("does not match its profile"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("product 0x00000099"), std::string::npos) << msg;
 }

@@ -67,3 +67,11 @@ foreach(pair
     LABELS vcan TIMEOUT 60 ENVIRONMENT HIL_VCAN_RESULTS=${vcan_results}
     FIXTURES_REQUIRED "vcan_bench;vcan_reference")
 endforeach()
+
+# Devices on real SocketCAN: an emulated wheel driven by cansend (NMT, SDO, heartbeat), and a
+# foreign CANopen wheel (python3-can) swapped in by configuration (tests/vcan/swap_in_in_vm.sh).
+add_test(NAME vcan.devices_and_swap_in
+  COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --share ${vcan_results} --timeout 900 --
+          ${CMAKE_CURRENT_SOURCE_DIR}/swap_in_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/swap-in)
+set_tests_properties(vcan.devices_and_swap_in PROPERTIES
+  LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm)

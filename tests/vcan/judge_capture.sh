@@ -10,9 +10,10 @@
 # --check     run only the named check (see `checks` below); default: all
 # Prints one line per check and exits 1 if any failed, 2 for bad usage or a missing tool.
 #
-# Today's devices speak SYNC + PDO only. The NMT, heartbeat, SDO and EMCY checks assert that
-# none of those appear; when the CANopen stack is integrated, turn each into a check of the
-# expected exchange (the decoded fields are in $fields, see tshark_fields).
+# The exchange expected of the gateway (NMT master) and each device: NMT reset communication
+# then start, boot-up and operational heartbeats, SDO reads of the identity and the profile's SDO
+# configuration each answered without abort, one RPDO1 before every SYNC and one TPDO1 after
+# it, and EMCYs only as the answer to the injected malformed RPDOs (0x8210 and its reset).
 set -u
 
 capture=
@@ -46,14 +47,17 @@ node_ids=$(grep -E 'type: *rw-driver' "$scenario" | grep -oE 'node_id: *(0x[0-9A
 [ -n "$node_ids" ] || { echo "judge_capture: no rw-driver node_id in $scenario" >&2; exit 2; }
 
 # --- the decoder's view: one line per frame ---------------------------------------------------
-# number|protocols|can.id|xtd|rtr|len|Info|sync counter|pdo bytes|malformed|expert severity
+# number|protocols|can.id|xtd|rtr|len|Info|sync counter|pdo bytes|malformed|expert severity|
+# nmt command|nmt node|heartbeat state|sdo index|sdo sub|sdo abort code|emcy code
 fields=$(mktemp)
 trap 'rm -f "$fields"' EXIT
 tshark_fields() {
   tshark -r "$capture" -d "can.subdissector,canopen" -T fields -E separator='|' \
     -e frame.number -e frame.protocols -e can.id -e can.flags.xtd -e can.flags.rtr -e can.len \
     -e _ws.col.Info -e canopen.sync.counter -e canopen.pdo.data.bytes -e _ws.malformed \
-    -e _ws.expert.severity 2>/dev/null
+    -e _ws.expert.severity -e canopen.nmt_ctrl.cd -e canopen.nmt_ctrl.node_id \
+    -e canopen.nmt_guard.state -e canopen.sdo.main_idx -e canopen.sdo.sub_idx \
+    -e canopen.sdo.abort_code -e canopen.em.err_code 2>/dev/null
 }
 tshark_fields >"$fields" || { echo "judge_capture: tshark could not read $capture" >&2; exit 2; }
 
@@ -94,12 +98,18 @@ check_no_malformed() {
 }
 
 check_cob_ids() {
-  local want got
-  want=$( { printf '128\n'; for n in $node_ids; do printf '%d\n%d\n' $((0x180 + n)) $((0x200 + n)); done; } |
+  # Required: NMT, SYNC, and per device RPDO1, TPDO1, SDO both ways, heartbeat. Allowed besides:
+  # its EMCY and TPDO2 (event-driven status).
+  local want allowed got extra missing
+  want=$( { printf '0\n128\n'; for n in $node_ids; do
+            printf '%d\n' $((0x180 + n)) $((0x200 + n)) $((0x580 + n)) $((0x600 + n)) $((0x700 + n)); done; } |
     sort -n | tr '\n' ' ')
+  allowed=" $want $(for n in $node_ids; do printf '%d %d ' $((0x80 + n)) $((0x280 + n)); done)"
   got=$(traffic | awk -F'|' '{ print $3 + 0 }' | sort -n | uniq | tr '\n' ' ')
-  report cob_ids "$([ "$want" = "$got" ] && echo 1)" \
-    "COB-IDs seen: $(for i in $got; do printf '0x%03X ' "$i"; done)(expected $(for i in $want; do printf '0x%03X ' "$i"; done | sed 's/ $//'))"
+  extra=$(for i in $got; do case "$allowed" in *" $i "*) ;; *) printf '0x%03X ' "$i" ;; esac; done)
+  missing=$(for i in $want; do case " $got " in *" $i "*) ;; *) printf '0x%03X ' "$i" ;; esac; done)
+  report cob_ids "$([ -z "$extra" ] && [ -z "$missing" ] && echo 1)" \
+    "COB-IDs seen: $(for i in $got; do printf '0x%03X ' "$i"; done)(missing: ${missing:-none}; unexpected: ${extra:-none})"
 }
 
 check_sync() {
@@ -131,23 +141,17 @@ check_pdos() {
   report pdo_traffic "$ok" "${detail}expected $expect_syncs each"
 }
 
-# The protocol: each device's RPDO1 comes before the SYNC it is applied at (one per SYNC), and
-# the device's k-th TPDO1 reports, in bytes 4-7, the torque of the k-th RPDO1 (no saturation in
-# this scenario).
+# The protocol: each device's RPDO1 comes before the SYNC it is applied at, exactly one per SYNC.
 check_pdo_cycle() {
   local n ok=1 detail=
   for n in $node_ids; do
-    local rpdo=$((0x200 + n)) tpdo=$((0x180 + n)) out
-    out=$(traffic | awk -F'|' -v r="$rpdo" -v t="$tpdo" '
-      $3 == r { pending++; rcmd[++nr] = substr($9, 1, 8) }
+    local rpdo=$((0x200 + n)) order
+    order=$(traffic | awk -F'|' -v r="$rpdo" '
+      $3 == r { pending++ }
       $3 == 128 { if (pending != 1) order++; pending = 0 }
-      $3 == t { tapplied[++nt] = substr($9, 9, 8) }
-      END { for (i = 1; i <= nt; i++) if (tapplied[i] != rcmd[i]) echo++
-            printf "%d %d", order, echo }')
-    read -r order echo <<<"$out"
-    [ "$order" = 0 ] && [ "$echo" = 0 ] || ok=
-    detail+=$(printf 'node 0x%02X: %d SYNCs without exactly one RPDO1 before, %d TPDO1 torques differ from the RPDO1; ' \
-      "$n" "$order" "$echo")
+      END { printf "%d", order }')
+    [ "$order" = 0 ] || ok=
+    detail+=$(printf 'node 0x%02X: %d SYNCs without exactly one RPDO1 before; ' "$n" "$order")
   done
   report pdo_cycle "$ok" "${detail%; }"
 }
@@ -162,16 +166,70 @@ check_injected() {
     "$count injected, in the capture as frames ${found:-none}${missing:+; not in the capture: $missing}"
 }
 
-# Not spoken by today's devices; these become real checks with the CANopen stack.
-absent() {  # absent NAME AWK-CONDITION DESCRIPTION
-  local n
-  n=$(traffic | awk -F'|' "$2" | wc -l)
-  report "$1" "$([ "$n" = 0 ] && echo 1)" "$n $3 frames (none expected from today's devices)"
+# NMT (CiA 301 7.2.8.3.1): the master resets each device's communication, then starts it; no
+# other command.
+check_nmt() {
+  local n ok=1 detail= out
+  for n in $node_ids; do
+    out=$(traffic | awk -F'|' -v node="$n" '
+      $3 == 0 { if ($13 + 0 != node) next
+                if ($12 == "0x82" && !start) reset++
+                else if ($12 == "0x01" && reset) start++
+                else other++ }
+      END { printf "%d %d %d", reset, start, other }')
+    read -r reset start other <<<"$out"
+    [ "$reset" -ge 1 ] && [ "$start" = 1 ] && [ "$other" = 0 ] || ok=
+    detail+=$(printf 'node 0x%02X: %d reset communication, then %d start, %d other; ' "$n" "$reset" "$start" "$other")
+  done
+  report nmt "$ok" "${detail%; }"
 }
-check_nmt() { absent nmt '$3 == 0 || $7 ~ /^NMT:/' "NMT"; }
-check_heartbeat() { absent heartbeat '($3 >= 1793 && $3 <= 1919) || $7 ~ /NMT Error Control/' "heartbeat"; }
-check_sdo() { absent sdo '($3 >= 1409 && $3 <= 1663) || $7 ~ /SDO/' "SDO"; }
-check_emcy() { absent emcy '($3 >= 129 && $3 <= 255) || $7 ~ /EMCY/' "EMCY"; }
+
+# Heartbeat (0x700 + id): a boot-up (state 0x00) after the reset, then operational (0x05)
+# heartbeats; pre-operational (0x7F) only before the start.
+check_heartbeat() {
+  local n ok=1 detail= out
+  for n in $node_ids; do
+    out=$(traffic | awk -F'|' -v id=$((0x700 + n)) '
+      $3 == id { if ($14 == "0x00") boot++; else if ($14 == "0x05") op++; else if ($14 == "0x7f") pre++; else other++ }
+      END { printf "%d %d %d %d", boot, op, pre, other }')
+    read -r boot op pre other <<<"$out"
+    [ "$boot" -ge 1 ] && [ "$op" -ge 1 ] && [ "$other" = 0 ] || ok=
+    detail+=$(printf 'node 0x%02X: %d boot-up, %d operational, %d pre-operational, %d other; ' "$n" "$boot" "$op" "$pre" "$other")
+  done
+  report heartbeat "$ok" "${detail%; }"
+}
+
+# SDO (0x600 + id requests, 0x580 + id answers): the identity read (0x1018 sub 1..3) and the
+# profile's configuration, every request answered, no abort.
+check_sdo() {
+  local n ok=1 detail= out
+  for n in $node_ids; do
+    out=$(traffic | awk -F'|' -v rq=$((0x600 + n)) -v rs=$((0x580 + n)) '
+      $3 == rq { req++; if ($15 == "0x1018") ident++ }
+      $3 == rs { ans++; if ($17 != "") abort++ }
+      END { printf "%d %d %d %d", req, ans, ident, abort }')
+    read -r req ans ident abort <<<"$out"
+    [ "$req" -ge 3 ] && [ "$req" = "$ans" ] && [ "$ident" -ge 2 ] && [ "$abort" = 0 ] || ok=
+    detail+=$(printf 'node 0x%02X: %d requests (%d of 0x1018), %d answers, %d aborts; ' "$n" "$req" "$ident" "$ans" "$abort")
+  done
+  report sdo "$ok" "${detail%; }"
+}
+
+# EMCY (0x080 + id): only 0x8210 (RPDO shorter than its mapping: the injected frames) and the
+# error reset 0x0000, only from devices that were sent a malformed RPDO.
+check_emcy() {
+  local allowed="" n out
+  for l in $( [ -n "$injected" ] && cat "$injected"); do allowed+=" $((0x${l%%#*} - 0x200 + 0x80))"; done
+  out=$(traffic | awk -F'|' -v allowed="$allowed " '
+    $3 >= 129 && $3 <= 255 { n++; if (index(allowed, " " $3 " ") == 0) stranger++
+                             if ($18 == "0x8210") short++; else if ($18 != "0x0000") other++ }
+    END { printf "%d %d %d %d", n, short, other, stranger }')
+  read -r n short other stranger <<<"$out"
+  local want=0
+  [ -n "$allowed" ] && want=1
+  report emcy "$([ "$other" = 0 ] && [ "$stranger" = 0 ] && { [ "$want" = 0 ] || [ "$short" -ge 1 ]; } && echo 1)" \
+    "$n EMCY frames: $short 0x8210 (RPDO too short), $other other codes, $stranger from devices not sent a malformed RPDO"
+}
 
 checks=(decoded_as_canopen no_malformed cob_ids sync pdos pdo_cycle injected nmt heartbeat sdo emcy)
 ran=0

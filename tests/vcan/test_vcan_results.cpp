@@ -38,7 +38,18 @@ namespace fs = std::filesystem;
 constexpr double kRelTol = 1e-9;
 
 // Metrics that describe the machine or the transport, not the physics.
-const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "nodes_alive_max"};
+// Not compared: wall-clock figures, and what depends on them - the gateway's can_frames count the
+// heartbeats it heard (one per device every 100 ms of wall time), device_boot_ms is a duration.
+const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "nodes_alive_max",
+                                           "can_frames", "device_boot_ms"};
+
+// COB-IDs whose frame count depends on wall time or on the injected faults, not on the
+// scenario: heartbeats (0x701..0x77F), the wheels' event-driven TPDO2 (0x281..0x2FF: status on
+// change and a 1 s event timer) and EMCYs (0x081..0x0FF, the devices' answers to the injected
+// RPDOs).
+bool wall_clock_traffic(canid_t id) {
+  return (id >= 0x701 && id <= 0x77F) || (id >= 0x281 && id <= 0x2FF) || (id >= 0x081 && id <= 0x0FF);
+}
 
 fs::path results_dir() {
   const char* d = std::getenv("HIL_VCAN_RESULTS");
@@ -120,7 +131,7 @@ TEST_F(VcanResults, BenchMetricsMatchTheUserspaceBusRun) {
     ASSERT_NE(node(us, n), nullptr) << n;
     const auto& cv = node(vm, n)->at("counters");
     const auto& cu = node(us, n)->at("counters");
-    for (const char* c : {"syncs", "commands", "stale_truth", "sync_counter_mismatches"}) {
+    for (const char* c : {"syncs", "rpdo_applied", "stale_truth", "sync_counter_mismatches"}) {
       EXPECT_EQ(cv.at(c), cu.at(c)) << n << " " << c;
     }
     EXPECT_EQ(cv.at("stale_truth"), 0) << n;
@@ -150,6 +161,8 @@ TEST_F(VcanResults, MalformedRpdosAreRejectedAndTheDevicesKeepRunning) {
     // It kept running: every SYNC of the run was served.
     EXPECT_EQ(c.at("syncs"), node(s, "dynamics")->at("counters").at("ticks").get<int>() + 1)
         << name;
+    // CiA 301: an RPDO shorter than its mapping is dropped and answered by EMCY 0x8210.
+    EXPECT_EQ(c.at("rpdo_errors"), injected[cob]) << name;
     std::ifstream log(dir_ / "bench/run/logs" / (name + ".log"));
     std::stringstream text;
     text << log.rdbuf();
@@ -157,6 +170,10 @@ TEST_F(VcanResults, MalformedRpdosAreRejectedAndTheDevicesKeepRunning) {
     std::snprintf(want, sizeof want, "rejected malformed frame id 0x%03x", cob);
     EXPECT_NE(text.str().find(want), std::string::npos) << name << ".log lacks '" << want << "'";
   }
+  // The gateway heard those EMCYs (and their error resets).
+  const nlohmann::json* gw = node(s, "can-gateway");
+  ASSERT_NE(gw, nullptr);
+  EXPECT_GE(gw->at("counters").at("emcy_received").get<double>(), static_cast<double>(injected.size()));
   EXPECT_TRUE(s.at("passed").get<bool>());
 }
 
@@ -194,16 +211,34 @@ TEST_F(VcanResults, BusLoadAgreesWithCanbusloadAndTheUserspaceBus) {
   EXPECT_EQ(meter.frames(), cbl_frames) << "candump and canbusload saw different frames";
   EXPECT_EQ(meter.bits(), cbl_bits) << "frame_bits() disagrees with canbusload (worst case)";
 
-  std::uint64_t injected_bits = 0;
-  std::uint64_t injected_frames = 0;
-  for (const std::string& l : read_lines(pi)) {
-    if (l.empty()) continue;
-    injected_bits += frame_bits(parse_frame(l));
-    ++injected_frames;
+  // The scenario's own traffic, frame for frame per COB-ID, against the userspace bus's count of
+  // the same scenario: every SYNC, PDO, SDO and NMT frame; not the injected frames, heartbeats
+  // and EMCYs (see wall_clock_traffic).
+  std::map<canid_t, std::uint64_t> vcan_by_id;
+  for (const std::string& l : read_lines(pl)) {
+    std::istringstream row(l);
+    std::string stamp, iface, text;
+    if (!(row >> stamp >> iface >> text)) continue;
+    ++vcan_by_id[parse_frame(text).can_id];
   }
-  const auto bus = read_json(pb).at("metrics");
-  EXPECT_EQ(meter.frames() - injected_frames, bus.at("can_bus_frames").get<std::uint64_t>());
-  EXPECT_EQ(meter.bits() - injected_bits, bus.at("can_bus_bits").get<std::uint64_t>());
+  for (const std::string& l : read_lines(pi)) {
+    if (!l.empty()) --vcan_by_id[parse_frame(l).can_id];
+  }
+  std::map<canid_t, std::uint64_t> sim_by_id;
+  const auto bus_doc = read_json(pb);
+  for (const auto& [k, v] : bus_doc.at("frames_by_id").items()) {
+    sim_by_id[static_cast<canid_t>(std::stoul(k, nullptr, 16))] = v.get<std::uint64_t>();
+  }
+  std::uint64_t compared = 0;
+  for (auto* m : {&vcan_by_id, &sim_by_id}) {
+    for (auto it = m->begin(); it != m->end();) it = wall_clock_traffic(it->first) || it->second == 0 ? m->erase(it) : std::next(it);
+  }
+  for (const auto& [id, n] : vcan_by_id) {
+    EXPECT_EQ(n, sim_by_id.count(id) != 0 ? sim_by_id.at(id) : 0u) << "COB-ID 0x" << std::hex << id;
+    compared += n;
+  }
+  EXPECT_EQ(vcan_by_id.size(), sim_by_id.size()) << "identifiers seen on one bus only";
+  EXPECT_GT(compared, 10000u);
 
   const auto s = read_json(need("bench/run/summary.json"));
   const double sim_s = s.at("metrics").at("sim_time_s").get<double>();
