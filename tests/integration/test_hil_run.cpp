@@ -7,9 +7,11 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "bus/dds/topics.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using hil::test::TempDir;
@@ -59,8 +61,11 @@ int wait_exit(pid_t pid, std::chrono::seconds limit) {
 }
 
 std::string slurp(const std::filesystem::path& f) {
-  std::ifstream in(f);
-  return {std::istreambuf_iterator<char>(in), {}};
+  std::ifstream in(f, std::ios::binary);
+  std::string text;
+  char buf[4096];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) text.append(buf, static_cast<std::size_t>(in.gcount()));
+  return text;
 }
 
 json read_summary(const std::filesystem::path& out) {
@@ -317,6 +322,25 @@ TEST(HilCanSdo, ReadsAndWritesADeviceOfARunningBench) {
                      dir.path() / "hil.txt");
   ASSERT_TRUE(wait_gateway_active(out, std::chrono::seconds(30))) << slurp(dir.path() / "hil.txt");
   const std::string eds = std::string(HIL_SOURCE_DIR) + "/config/devices/reaction_wheel.eds";
+
+  // The gateway's DeviceHealth (transient-local: a late joiner gets each device's latest).
+  {
+    hil::dds::Participant participant(226);
+    hil::dds::Reader<hil::msg::DeviceHealth> health(participant);
+    std::map<std::string, hil::msg::DeviceHealth> seen;
+    for (int i = 0; i < 100 && seen.size() < 2; ++i) {
+      hil::msg::DeviceHealth h{};
+      while (health.take(h)) seen[h.device.data()] = h;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ(seen.size(), 2u);
+    for (const auto& [name, h] : seen) {
+      EXPECT_EQ(h.nmt_state, hil::msg::DeviceNmtState::operational) << name;
+      EXPECT_TRUE(h.identity_ok) << name;
+      EXPECT_TRUE(h.heartbeat_ok) << name;
+    }
+    EXPECT_EQ(seen.at("rw_x").node_id, 0x11);
+  }
 
   auto r = run_tool(dir, {"can", "sdo", "read", "0x11", "0x1018", "2", "--can", bus});
   EXPECT_EQ(r.rc, 0) << r.text;
