@@ -178,6 +178,7 @@ struct DeviceHealth {
   DeviceNmtState nmt_state = DeviceNmtState::unknown;
   bool heartbeat_ok = false;
   bool identity_ok = false;
+  bool redundant_bus_ok = false;  ///< heartbeat heard on the redundant bus (can.redundant)
   uint32_t heartbeat_timeouts = 0;
   int64_t last_timeout_latency_ns = 0;  ///< [ns]
   uint16_t last_emcy_code = 0;

@@ -276,6 +276,7 @@ void to_wire(const msg::DeviceHealth& m, hil_msgs_DeviceHealth& w) {
   w.nmt_state = s <= 4 ? static_cast<hil_msgs_DeviceNmtState>(s) : hil_msgs_DEVICE_UNKNOWN;
   w.heartbeat_ok = m.heartbeat_ok;
   w.identity_ok = m.identity_ok;
+  w.redundant_bus_ok = m.redundant_bus_ok;
   w.heartbeat_timeouts = m.heartbeat_timeouts;
   w.last_timeout_latency_ns = m.last_timeout_latency_ns;
   w.last_emcy_code = m.last_emcy_code;
@@ -291,6 +292,7 @@ void from_wire(const hil_msgs_DeviceHealth& w, msg::DeviceHealth& m) {
   m.nmt_state = s <= 4 ? static_cast<msg::DeviceNmtState>(s) : msg::DeviceNmtState::unknown;
   m.heartbeat_ok = w.heartbeat_ok;
   m.identity_ok = w.identity_ok;
+  m.redundant_bus_ok = w.redundant_bus_ok;
   m.heartbeat_timeouts = w.heartbeat_timeouts;
   m.last_timeout_latency_ns = w.last_timeout_latency_ns;
   m.last_emcy_code = w.last_emcy_code;

@@ -38,3 +38,4 @@ criteria:
   - {name: can_traffic, metric: can_frames, op: ">", limit: 0}
   - {name: dds_traffic, metric: dds_samples, op: ">", limit: 0}
   - {name: five_nodes_alive, metric: nodes_alive_max, op: ">=", limit: 5}
+  - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}

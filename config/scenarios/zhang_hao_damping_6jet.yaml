@@ -38,3 +38,4 @@ criteria:
   # delivered impulse equals the L1 bound within 2 %: checked as l1_bound_ratio below
   - {name: impulse_at_l1_bound, metric: jet_impulse_over_l1_bound, op: "<=", limit: 1.02}
   - {name: impulse_not_below_l1_bound, metric: jet_impulse_over_l1_bound, op: ">=", limit: 0.98}
+  - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}

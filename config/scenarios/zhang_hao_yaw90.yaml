@@ -35,3 +35,4 @@ criteria:
   - {name: attitude_within_1deg, metric: final_attitude_error_deg, op: "<", limit: 1.0}
   - {name: rate_within_0.1deg_s, metric: final_rate_deg_s, op: "<", limit: 0.1}
   - {name: settled, metric: settle_time_s, op: "<", limit: 700}
+  - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}

@@ -88,6 +88,11 @@ bool DeviceBridge::on_tpdo(const can_frame& f) noexcept {
     const Frame& fr = tpdos_[i];
     if (fr.layout.cob_id != (f.can_id & CAN_SFF_MASK)) continue;
     if (f.can_dlc < fr.layout.dlc) return false;
+    if ((sync_mask_ & (1u << i)) != 0 && (received_mask_ & (1u << i)) != 0) {
+      // The previous SYNC's set never completed: a frame of it was lost.
+      ++incomplete_;
+      next_set();
+    }
     for (const auto& b : fr.bound) {
       const auto v = canopen::decode_entry(b.entry, f);
       if (v) telemetry_.v[b.field][b.channel] = *v * b.scale;

@@ -7,9 +7,11 @@
 ///
 /// Per control tick: encode_commands() gives the RPDOs that carry at least one bound command
 /// (mapped objects without a binding are sent as 0, dummies as 0). Per received frame:
-/// on_tpdo() decodes the bound telemetry fields into telemetry(); a tick's telemetry is complete
-/// when every synchronous TPDO (transmission type 1: every SYNC) that carries a bound field has
-/// arrived since begin_tick().
+/// on_tpdo() decodes the bound telemetry fields into telemetry(). The device answers every SYNC
+/// with one set of synchronous TPDOs (transmission type 1) in order, so the n-th complete set
+/// (sets(), counted from 0) answers the n-th SYNC the gateway sent, however late it arrives. A
+/// synchronous TPDO arriving twice before its set is complete means one of the set was lost: the
+/// set is given up (incomplete_sets()) and the new frame starts the next one.
 ///
 /// Run time: no allocation (frames and tables are sized at construction).
 
@@ -60,12 +62,18 @@ class DeviceBridge {
 
   /// True when `id` (11-bit) is one of this device's TPDOs that carries a bound field.
   [[nodiscard]] bool owns(uint32_t id) const noexcept;
-  /// Starts collecting a tick's synchronous telemetry.
-  void begin_tick() noexcept { received_mask_ = 0; }
+  /// After a complete set was used: collect the next one.
+  void next_set() noexcept {
+    received_mask_ = 0;
+    ++sets_;
+  }
+  /// Sets completed or given up so far = the index of the SYNC the set being collected answers.
+  [[nodiscard]] uint64_t sets() const noexcept { return sets_; }
+  [[nodiscard]] uint64_t incomplete_sets() const noexcept { return incomplete_; }
   /// Decodes a TPDO of this device; false (nothing changed) when it is shorter than its mapping
   /// or not this device's.
   [[nodiscard]] bool on_tpdo(const can_frame& f) noexcept;
-  /// Every synchronous TPDO with a bound field has arrived since begin_tick().
+  /// Every synchronous TPDO with a bound field of the current set has arrived.
   [[nodiscard]] bool tick_complete() const noexcept {
     return sync_mask_ != 0 && (received_mask_ & sync_mask_) == sync_mask_;
   }
@@ -92,6 +100,8 @@ class DeviceBridge {
   ChannelTelemetry telemetry_{};
   uint32_t sync_mask_ = 0;      // bit i: tpdos_[i] is synchronous every SYNC
   uint32_t received_mask_ = 0;
+  uint64_t sets_ = 0;
+  uint64_t incomplete_ = 0;
   uint64_t saturated_ = 0;
 };
 

@@ -72,6 +72,17 @@ int run(node::NodeContext& ctx) {
     for (uint32_t id : bridges.back().tpdo_ids()) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
   }
   can->set_filters(filters);
+  // The redundant bus (scenario can.redundant) carries the devices' heartbeats only: heard
+  // there, a device is reachable on both buses.
+  std::unique_ptr<can::Channel> redundant;
+  if (!ctx.opts.can_redundant.empty()) {
+    redundant = can::open_channel(ctx.opts.can_redundant);
+    const can_filter hb[] = {{0x700, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG}};
+    redundant->set_filters(hb);
+  }
+  std::vector<std::atomic<int64_t>> redundant_seen_ns(devices.size());
+  for (auto& t : redundant_seen_ns) t = 0;
+  std::atomic<uint64_t> redundant_rx{0};
 
   canopen::MasterConfig mc;
   mc.max_slaves = std::max<std::size_t>(devices.size(), 1);
@@ -99,7 +110,12 @@ int run(node::NodeContext& ctx) {
   std::atomic<uint64_t> last_tick{0};
   std::atomic<int64_t> last_t_ns{0};
   std::atomic<bool> can_closed{false};
-  std::mutex tel_mutex;  // bridges' telemetry state
+  std::mutex tel_mutex;  // bridges' telemetry state and sync_ticks
+  // (tick, t_ns) of every SYNC sent, in order: the n-th telemetry set of a device answers the
+  // n-th of them. Sized for the whole run at start.
+  std::vector<std::pair<uint64_t, int64_t>> sync_ticks;
+  sync_ticks.reserve(ctx.scenario.ticks + 16);
+  uint64_t unattributed = 0;
 
   auto publish_telemetry = [&](can_gateway::DeviceBridge& b, uint64_t tick, int64_t t_ns) {
     using TF = can_gateway::TelemetryField;
@@ -186,8 +202,14 @@ int run(node::NodeContext& ctx) {
           if (!b.on_tpdo(rx.frame)) {
             if (rejected++ < 10) spdlog::warn("malformed TPDO 0x{:03x} from node {} (dlc {})", id, b.node_id(), rx.frame.can_dlc);
           } else if (b.tick_complete()) {
-            publish_telemetry(b, last_tick, last_t_ns);
-            b.begin_tick();
+            // The n-th complete set answers the n-th SYNC sent.
+            const uint64_t n = b.sets();
+            if (n < sync_ticks.size()) {
+              publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second);
+            } else if (unattributed++ < 10) {
+              spdlog::warn("telemetry set {} of node {} answers no SYNC sent", n, b.node_id());
+            }
+            b.next_set();
           }
           break;
         }
@@ -198,9 +220,24 @@ int run(node::NodeContext& ctx) {
       }
     }
   });
+  std::thread redundant_thread;
+  if (redundant) {
+    redundant_thread = std::thread([&] {
+      can::RxFrame rx{};
+      while (receiving && !node::stop_requested()) {
+        if (redundant->receive(rx, 20) != can::Status::ok) continue;
+        ++redundant_rx;
+        const uint32_t id = rx.frame.can_id & CAN_SFF_MASK;
+        for (std::size_t i = 0; i < devices.size(); ++i) {
+          if (id == 0x700u + devices[i].node_id) redundant_seen_ns[i] = node::monotonic_ns();
+        }
+      }
+    });
+  }
   auto stop_rx = [&] {
     receiving = false;
     rx_thread.join();
+    if (redundant_thread.joinable()) redundant_thread.join();
   };
 
   // --- Boot every device -------------------------------------------------------------------
@@ -273,6 +310,22 @@ int run(node::NodeContext& ctx) {
     }
   };
   auto publish_health = [&] {
+    if (redundant) {
+      const int64_t now = node::monotonic_ns();
+      for (std::size_t i = 0; i < devices.size(); ++i) {
+        const int64_t seen = redundant_seen_ns[i];
+        const bool ok = seen != 0 && now - seen < int64_t{devices[i].profile.heartbeat_consumer_ms} * 1'000'000;
+        if (ok != state[i].health.redundant_bus_ok) {
+          state[i].health.redundant_bus_ok = ok;
+          state[i].dirty = true;
+          if (!ok && seen != 0) {
+            ctx.health->count_warning();
+            spdlog::warn("device {} (node {}): heartbeat lost on the redundant bus {}", devices[i].name(),
+                         devices[i].node_id, redundant->name());
+          }
+        }
+      }
+    }
     for (auto& s : state) {
       if (!s.dirty) continue;
       s.health.t_ns = last_t_ns;
@@ -355,7 +408,8 @@ int run(node::NodeContext& ctx) {
   publish_health();
 
   ctx.health->publish(msg::NodeState::active, 0, std::to_string(devices.size()) + " devices operational");
-  spdlog::info("gateway active on {}: {} CANopen devices operational after {:.0f} ms", can->name(),
+  spdlog::info("gateway active on {}{}: {} CANopen devices operational after {:.0f} ms", can->name(),
+               redundant ? " (redundant bus " + redundant->name() + ": heartbeats)" : std::string(),
                devices.size(), boot_ms);
 
   bool have_wheels = false, have_valves = false, have_gimbals = false;
@@ -396,7 +450,7 @@ int run(node::NodeContext& ctx) {
       std::lock_guard lock(tel_mutex);
       last_tick = newest;
       last_t_ns = have_wheels ? wc.t_ns : have_valves ? tc.t_ns : gc.t_ns;
-      for (auto& b : bridges) b.begin_tick();
+      sync_ticks.emplace_back(newest, last_t_ns);
     }
     for (auto& b : bridges) {
       const auto& d = b.device();
@@ -455,8 +509,13 @@ int run(node::NodeContext& ctx) {
   stop_rx();
   if (can_closed) spdlog::error("CAN channel {} closed", can->name());
 
-  uint64_t saturated = 0;
-  for (const auto& b : bridges) saturated += b.saturated();
+  uint64_t saturated = 0, incomplete = 0;
+  for (const auto& b : bridges) {
+    saturated += b.saturated();
+    incomplete += b.incomplete_sets();
+  }
+  ctx.metrics.counter("telemetry_sets_incomplete", static_cast<double>(incomplete));
+  ctx.metrics.counter("telemetry_sets_unattributed", static_cast<double>(unattributed));
   frames_tx += link.frames_sent();
   ctx.metrics.metric("can_frames", static_cast<double>(frames_tx + frames_rx));
   ctx.metrics.metric("dds_samples", static_cast<double>(samples_in + samples_out));
@@ -468,6 +527,12 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("syncs_sent", static_cast<double>(sync_tx));
   ctx.metrics.counter("heartbeat_timeouts", static_cast<double>(hb_timeouts));
   ctx.metrics.counter("emcy_received", static_cast<double>(emcy_rx));
+  if (redundant) {
+    ctx.metrics.counter("redundant_heartbeats_rx", static_cast<double>(redundant_rx));
+    uint64_t reachable = 0;
+    for (const auto& st : state) reachable += st.health.redundant_bus_ok ? 1 : 0;
+    ctx.metrics.counter("devices_on_redundant_bus", static_cast<double>(reachable));
+  }
   ctx.metrics.counter("command_saturations", static_cast<double>(saturated));
   ctx.metrics.counter("dds_commands_in", static_cast<double>(samples_in));
   ctx.metrics.counter("dds_telemetry_out", static_cast<double>(samples_out));

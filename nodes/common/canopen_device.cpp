@@ -23,6 +23,11 @@ CanopenDevice::CanopenDevice(NodeContext& ctx, const std::filesystem::path& eds,
   node_ = std::make_unique<canopen::Node>(canopen::load_object_dictionary(eds, node_id), nc, &model);
   model_.attach(*node_);
   can_ = can::open_channel(ctx.opts.can);
+  if (!ctx.opts.can_redundant.empty()) {
+    redundant_ = can::open_channel(ctx.opts.can_redundant);
+    const can_filter none[] = {{0x7FF, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG}};  // it only sends
+    redundant_->set_filters(none);
+  }
   // NMT, SYNC, the four RPDOs, SDO requests, and every heartbeat (the node may consume them).
   const uint32_t sync_id = node_->od().get<uint32_t>(0x1005, 0).value_or(0x80) & CAN_SFF_MASK;
   std::vector<can_filter> filters = {exact(0x000), exact(sync_id), exact(0x600u + node_id),
@@ -40,6 +45,13 @@ void CanopenDevice::drain() noexcept {
       ctx_.health->count_error();
       if (tx_failures_++ < 10) spdlog::warn("CAN send failed for id 0x{:03x}", f.can_id);
     }
+    if (redundant_ && (f.can_id & CAN_SFF_MASK) == 0x700u + node_->node_id()) {
+      if (redundant_->send(f) == can::Status::ok) {
+        ++redundant_heartbeats_;
+      } else if (tx_failures_++ < 10) {
+        spdlog::warn("heartbeat send failed on the redundant bus {}", redundant_->name());
+      }
+    }
   }
 }
 
@@ -49,8 +61,9 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   const uint32_t sync_id = node.od().get<uint32_t>(0x1005, 0).value_or(0x80) & CAN_SFF_MASK;
   node.boot(monotonic_ns());
   drain();
-  spdlog::info("CANopen node {} ({}) booted on {}: pre-operational, heartbeat {} ms",
+  spdlog::info("CANopen node {} ({}) booted on {}{}: pre-operational, heartbeat {} ms",
                node.node_id(), node.device_name(), can_->name(),
+               redundant_ ? " (heartbeat also on the redundant bus " + redundant_->name() + ")" : std::string(),
                node.od().get<uint16_t>(0x1017, 0).value_or(0));
 
   uint64_t tick = 0, rejected = 0, mismatches = 0, rx_errors = 0, stopped_syncs = 0;
@@ -118,6 +131,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   m.counter("nmt_commands", static_cast<double>(c.nmt_commands));
   m.counter("boot_ups", static_cast<double>(c.boot_ups));
   m.counter("heartbeats_sent", static_cast<double>(c.heartbeats_sent));
+  if (redundant_) m.counter("redundant_heartbeats_sent", static_cast<double>(redundant_heartbeats_));
   m.counter("rpdo_applied", static_cast<double>(p.rpdo_applied));
   m.counter("rpdo_errors", static_cast<double>(p.rpdo_short + p.rpdo_long + p.rpdo_write_errors));
   m.counter("tpdo_sent", static_cast<double>(p.tpdo_sent));

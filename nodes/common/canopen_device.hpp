@@ -13,6 +13,10 @@
 /// stopped (NMT) the model still steps (see device_model.hpp), so the plant gets an effect for
 /// every tick.
 ///
+/// With a redundant bus (--can-redundant, scenario can.redundant) every heartbeat also goes out
+/// on it, so the gateway knows the device is reachable there (ECSS-E-ST-50-15C bus monitoring);
+/// the traffic stays on the nominal bus.
+///
 /// Run-time faults are counted and logged (throttled), never fatal: malformed frames addressed
 /// to the node, SYNC counter mismatches, send failures. Counters go into the metrics file.
 
@@ -54,6 +58,8 @@ class CanopenDevice {
   NodeContext& ctx_;
   DeviceModel& model_;
   std::unique_ptr<can::Channel> can_;
+  std::unique_ptr<can::Channel> redundant_;  // heartbeats only; null without a redundant bus
+  uint64_t redundant_heartbeats_ = 0;
   std::unique_ptr<canopen::Node> node_;
   uint64_t tx_failures_ = 0;
 };

@@ -87,8 +87,10 @@ int run_node(int argc, char** argv, config::NodeType type,
       ->required();
   app.add_option("--domain", ctx.opts.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--out", ctx.opts.out, "Run directory: metrics go to OUT/nodes/NAME.json");
-  app.add_option("--can", ctx.opts.can, "CAN channel: auto | socketcan:IFACE | sim:NAME")
+  app.add_option("--can", ctx.opts.can, "CAN channel: auto | socketcan:IFACE | sim:NAME (the nominal bus)")
       ->capture_default_str();
+  app.add_option("--can-redundant", ctx.opts.can_redundant,
+                 "The redundant CAN bus (heartbeats only), for scenarios with can.redundant");
   app.add_option("--log-level", ctx.opts.log_level,
                  "trace|debug|info|warn|error|critical|off (default: SPDLOG_LEVEL or info)");
   try {

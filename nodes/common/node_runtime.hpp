@@ -30,7 +30,8 @@ struct NodeOptions {
   std::string name;                ///< node instance name (an entry of the scenario's nodes)
   uint32_t domain = 0;             ///< DDS domain id
   std::filesystem::path out;       ///< run directory; metrics go to OUT/nodes/NAME.json
-  std::string can = "auto";        ///< CAN channel spec (nodes on the CAN bus)
+  std::string can = "auto";        ///< CAN channel spec (nodes on the CAN bus): the nominal bus
+  std::string can_redundant;       ///< the redundant bus (scenario can.redundant), empty = none
   std::string log_level;           ///< spdlog level; empty = SPDLOG_LEVEL or info
 };
 

@@ -285,7 +285,7 @@ void check_name(const YamlReader& v) {
 
 Scenario load_scenario(const std::filesystem::path& file) {
   const YamlReader root = YamlReader::load_file(file);
-  root.check_keys({"scenario", "description", "spacecraft", "duration_s", "time", "initial_state",
+  root.check_keys({"scenario", "description", "spacecraft", "duration_s", "time", "can", "initial_state",
                    "adcs", "nodes", "criteria"});
   Scenario s;
   s.file = file;
@@ -304,6 +304,16 @@ Scenario load_scenario(const std::filesystem::path& file) {
   const YamlReader dur = root.at("duration_s");
   s.duration_s = positive(dur);
 
+  if (auto c = root.find("can")) {
+    c->check_keys({"redundant", "nominal"});
+    s.can.redundant = c->get_bool("redundant", false);
+    const std::string nominal = c->get_string("nominal", "A");
+    if (nominal != "A" && nominal != "B") throw c->at("nominal").error("must be A or B");
+    if (nominal == "B" && !s.can.redundant) {
+      throw c->at("nominal").error("bus B exists only with redundant: true");
+    }
+    s.can.nominal = nominal[0];
+  }
   if (auto t = root.find("time")) {
     t->check_keys({"mode", "time_scale", "physics_rate_hz", "control_rate_hz"});
     if (auto m = t->find("mode")) {

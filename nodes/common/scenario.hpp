@@ -24,6 +24,14 @@ enum class TimeMode {
   realtime,  ///< the clock master paces ticks on absolute wall-clock deadlines (× time_scale)
 };
 
+/// The CAN buses (`can:`): one bus, or two redundant ones (ECSS-E-ST-50-15C style: every
+/// device on bus A and bus B; the nominal one carries the traffic, the other the heartbeats, so
+/// each side knows the redundant bus is alive). `hil run --can` is bus A, `--can-b` bus B.
+struct CanConfig {
+  bool redundant = false;
+  char nominal = 'A';  ///< 'A' or 'B'
+};
+
 struct TimeConfig {
   TimeMode mode = TimeMode::lockstep;
   double time_scale = 1.0;         ///< sim seconds per wall second (realtime mode), > 0
@@ -160,6 +168,7 @@ struct Scenario {
   int64_t duration_ns = 0;
   uint64_t ticks = 0;  ///< control ticks in the run
   TimeConfig time;
+  CanConfig can;
   InitialState initial;
   std::vector<NodeEntry> nodes;
   std::vector<Criterion> criteria;

@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
                       "CAN bus: auto (SocketCAN vcan0 if the kernel has it, else a userspace bus "
                       "private to this run) | socketcan:IFACE | sim:NAME")
       ->capture_default_str();
+  cmd_run->add_option("--can-b", run.can_b,
+                      "Bus B, for scenarios with can.redundant: auto (vcan1 beside vcan0, else a "
+                      "second userspace bus) | socketcan:IFACE | sim:NAME")
+      ->capture_default_str();
   cmd_run->add_option("--domain", run.domain, "DDS domain id (0-232)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();

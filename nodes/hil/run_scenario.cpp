@@ -53,6 +53,16 @@ nlohmann::json read_json(const std::filesystem::path& f) {
   }
 }
 
+// True when the text file contains `what` (line by line: log lines are short).
+bool file_contains(const std::filesystem::path& file, const std::string& what) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find(what) != std::string::npos) return true;
+  }
+  return false;
+}
+
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -132,23 +142,54 @@ int run_scenario(const RunOptions& opts) {
       return kExitBadInput;
     }
   }
-  std::string can_spec;
+  // The buses: A from --can, B from --can-b (scenario can.redundant). The nominal one carries
+  // the traffic; every CAN node gets it as --can and the other as --can-redundant.
+  struct Bus {
+    char letter = 'A';
+    std::string spec;
+    bool own = false;  // a userspace bus this run starts (unique name)
+    bool sim = false;
+    std::string name;  // userspace bus name
+  };
+  std::vector<Bus> buses;
   try {
     // resolve_spec explains its choice at info level; the launcher says it once itself below.
     const auto level = spdlog::get_level();
     spdlog::set_level(spdlog::level::warn);
-    can_spec = can::resolve_spec(opts.can);
+    Bus a;
+    a.letter = 'A';
+    a.spec = can::resolve_spec(opts.can);
+    // A launcher-owned userspace bus gets a name unique to this run, so parallel runs on one
+    // host never share a bus by accident; `sim:NAME` given explicitly is taken as is.
+    a.own = opts.can == "auto" && a.spec.rfind("sim:", 0) == 0;
+    if (a.own) a.spec = "sim:hil-" + std::to_string(getpid());
+    buses.push_back(a);
+    if (sc.can.redundant) {
+      Bus b;
+      b.letter = 'B';
+      if (opts.can_b == "auto") {
+        // vcan1 beside vcan0, or a second userspace bus beside the first.
+        b.spec = a.spec.rfind("socketcan:", 0) == 0 ? "socketcan:vcan1" : a.spec + "-b";
+        b.own = a.own;
+      } else {
+        b.spec = can::resolve_spec(opts.can_b);
+      }
+      if (b.spec == a.spec) throw std::invalid_argument("bus B is the same bus as bus A (" + a.spec + ")");
+      buses.push_back(b);
+    }
     spdlog::set_level(level);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil run: --can: %s\n", e.what());
     return kExitBadInput;
   }
-  // A launcher-owned userspace bus gets a name unique to this run, so parallel runs on one
-  // host never share a bus by accident; `sim:NAME` given explicitly is taken as is.
-  const bool own_bus = opts.can == "auto" && can_spec.rfind("sim:", 0) == 0;
-  if (own_bus) can_spec = "sim:hil-" + std::to_string(getpid());
-  const bool sim_bus = can_spec.rfind("sim:", 0) == 0;
-  const std::string bus_name = sim_bus ? can_spec.substr(4) : "";
+  for (auto& b : buses) {
+    b.sim = b.spec.rfind("sim:", 0) == 0;
+    b.name = b.sim ? b.spec.substr(4) : "";
+  }
+  const Bus& nominal = buses[sc.can.nominal == 'B' ? 1 : 0];
+  const std::string can_spec = nominal.spec;
+  const std::string redundant_spec = buses.size() > 1 ? buses[sc.can.nominal == 'B' ? 0 : 1].spec : "";
+  const bool own_bus = buses[0].own;
 
   const auto bin = opts.bin_dir.empty() ? self_dir() : opts.bin_dir;
   std::vector<Launch> launches;
@@ -157,6 +198,10 @@ int run_scenario(const RunOptions& opts) {
                                "--name",     name,
                                "--domain",   std::to_string(opts.domain),
                                "--can",      can_spec};
+    if (!redundant_spec.empty()) {
+      a.push_back("--can-redundant");
+      a.push_back(redundant_spec);
+    }
     if (!opts.log_level.empty()) {
       a.push_back("--log-level");
       a.push_back(opts.log_level);
@@ -226,7 +271,8 @@ int run_scenario(const RunOptions& opts) {
   std::fprintf(stderr, "hil run: scenario '%s' (%s), %.1f s sim, %s mode, CAN %s%s, DDS domain %u\n",
                sc.name.c_str(), opts.scenario.c_str(), sc.duration_s,
                sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime",
-               can_spec.c_str(), can_note, opts.domain);
+               (can_spec + (redundant_spec.empty() ? "" : " (nominal; redundant " + redundant_spec + ")")).c_str(),
+               can_note, opts.domain);
   std::fprintf(stderr, "hil run: out dir %s\n", out.c_str());
 
   // 2. Start. Infrastructure (the userspace CAN bus) has its own supervisor so that it is
@@ -238,33 +284,50 @@ int run_scenario(const RunOptions& opts) {
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t alive_max = 0;
   try {
-    if (sim_bus) {
-      if (!own_bus && can::sim_bus_running(bus_name)) {
-        spdlog::info("using the running userspace CAN bus '{}'", bus_name);
+    for (const Bus& b : buses) {
+      if (!failure.empty()) break;
+      // The nominal bus's figures are can_bus_*; the redundant one's can_bus_redundant_*.
+      const bool is_nominal = b.spec == can_spec;
+      const std::string node = is_nominal ? "canbus" : "canbus-redundant";
+      const std::string metrics = std::filesystem::absolute(out / "nodes" / (node + ".json")).string();
+      std::vector<std::string> a;
+      if (b.sim) {
+        if (!b.own && can::sim_bus_running(b.name)) {
+          spdlog::info("using the running userspace CAN bus '{}'", b.name);
+          continue;
+        }
+        a = {"--bus", b.name, "--metrics", metrics};
       } else {
-        std::vector<std::string> a{"--bus", bus_name, "--metrics",
-                                   std::filesystem::absolute(out / "nodes" / "canbus.json").string()};
-        // In lockstep wall time means nothing to the bus: load is over the sim duration.
-        if (sc.time.mode == config::TimeMode::lockstep) {
-          a.push_back("--load-over-s");
-          a.push_back(std::to_string(sc.duration_s));
+        // A SocketCAN bus: a monitor listens to every frame (as candump does) and reports the
+        // bus's load and traffic as the userspace bus does.
+        a = {"--monitor", b.spec, "--metrics", metrics};
+      }
+      if (!is_nominal) {
+        a.push_back("--metric-prefix");
+        a.push_back("can_bus_redundant_");
+      }
+      // In lockstep wall time means nothing to the bus: load is over the sim duration.
+      if (sc.time.mode == config::TimeMode::lockstep) {
+        a.push_back("--load-over-s");
+        a.push_back(std::to_string(sc.duration_s));
+      }
+      if (!opts.log_level.empty()) {
+        a.push_back("--log-level");
+        a.push_back(opts.log_level);
+      }
+      const auto log = out / "logs" / (node + ".log");
+      infra.start({node, bin / "hil-canbus", a, {}, log});
+      types[node] = "canbus";
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      for (;;) {
+        if (b.sim ? can::sim_bus_running(b.name) : file_contains(log, "monitoring CAN bus")) break;
+        if (auto st = infra.wait_any(std::chrono::milliseconds(20))) {
+          failure = "node '" + node + "' " + st->describe() + " before the bus came up";
+          break;
         }
-        if (!opts.log_level.empty()) {
-          a.push_back("--log-level");
-          a.push_back(opts.log_level);
-        }
-        infra.start({"canbus", bin / "hil-canbus", a, {}, out / "logs" / "canbus.log"});
-        types["canbus"] = "canbus";
-        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-        while (!can::sim_bus_running(bus_name)) {
-          if (auto st = infra.wait_any(std::chrono::milliseconds(20))) {
-            failure = "node 'canbus' " + st->describe() + " before the bus came up";
-            break;
-          }
-          if (std::chrono::steady_clock::now() > until) {
-            failure = "userspace CAN bus did not come up within 10 s";
-            break;
-          }
+        if (std::chrono::steady_clock::now() > until) {
+          failure = "CAN bus " + b.spec + " (node '" + node + "') did not come up within 10 s";
+          break;
         }
       }
     }
@@ -392,6 +455,7 @@ int run_scenario(const RunOptions& opts) {
                          {"metrics", metrics},
                          {"nodes", nodes},
                          {"can", can_spec},
+                         {"can_redundant", redundant_spec.empty() ? nlohmann::json(nullptr) : nlohmann::json(redundant_spec)},
                          {"dds_domain", opts.domain},
                          {"time_mode", sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
   if (!failure.empty()) summary["failure"] = failure;

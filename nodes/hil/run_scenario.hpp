@@ -17,7 +17,8 @@ namespace hil::launcher {
 struct RunOptions {
   std::filesystem::path scenario;
   std::filesystem::path out;          ///< empty: out/<scenario>-<UTC timestamp>
-  std::string can = "auto";           ///< auto | socketcan:IFACE | sim:NAME
+  std::string can = "auto";           ///< bus A: auto | socketcan:IFACE | sim:NAME
+  std::string can_b = "auto";         ///< bus B (scenario can.redundant): auto = vcan1 / NAME-b
   uint32_t domain = 0;                ///< DDS domain id
   std::string log_level;              ///< passed to every node
   double timeout_s = 0.0;             ///< wall-clock limit; 0 = derived from the scenario

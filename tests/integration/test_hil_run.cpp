@@ -123,6 +123,9 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
       EXPECT_EQ(n["counters"]["syncs_sent"].get<double>(), 301) << n.dump();
       EXPECT_EQ(n["counters"]["can_frames_tx"].get<double>(), 301 * 3 + 2 * (1 + 3 + 2 + 1)) << n.dump();
       EXPECT_EQ(n["counters"]["heartbeat_timeouts"].get<double>(), 0) << n.dump();
+      // Every SYNC's telemetry reached DDS: one WheelTelemetry per wheel per tick.
+      EXPECT_EQ(n["counters"]["dds_telemetry_out"].get<double>(), 301 * 2) << n.dump();
+      EXPECT_EQ(n["counters"]["telemetry_sets_incomplete"].get<double>(), 0) << n.dump();
     }
     if (n["name"] == "rw-x") {
       EXPECT_EQ(n["counters"]["syncs"].get<double>(), 301) << n.dump();
@@ -416,4 +419,30 @@ TEST(HilRun, DeviceWithAnotherIdentityFailsTheRunNamingIt) {
   EXPECT_NE(msg.find("device rw_y (node 18): identity 0x1018 vendor 0x00000000 product 0x00000001"), std::string::npos) << msg;
   EXPECT_NE(msg.find("does not match its profile"), std::string::npos) << msg;
   EXPECT_NE(msg.find("product 0x00000099"), std::string::npos) << msg;
+}
+
+TEST(HilRun, RedundantBusesCarryTrafficOnTheNominalOneHeartbeatsOnBoth) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  const std::string file = std::string(HIL_SOURCE_DIR) + "/tests/integration/data/short_damping_bus_b.yaml";
+  auto p = spawn_hil({"run", file, "--out", out.string(), "--domain", "228"}, dir.path() / "hil.txt");
+  ASSERT_EQ(wait_exit(p.pid, std::chrono::seconds(240)), 0) << slurp(dir.path() / "hil.txt");
+  const json s = read_summary(out);
+  EXPECT_EQ(s["can"].get<std::string>().substr(s["can"].get<std::string>().size() - 2), "-b") << "bus B is nominal";
+  const auto nominal = json::parse(slurp(out / "nodes" / "canbus.json"));
+  const auto other = json::parse(slurp(out / "nodes" / "canbus-redundant.json"));
+  // Bus B: every tick's PDOs and SYNC. Bus A: heartbeats of both wheels, nothing else.
+  EXPECT_EQ(nominal["frames_by_id"]["0x080"].get<int>(), 301);
+  EXPECT_EQ(nominal["frames_by_id"]["0x211"].get<int>(), 301);
+  ASSERT_FALSE(other["frames_by_id"].empty());
+  for (const auto& [id, n] : other["frames_by_id"].items()) {
+    const auto v = std::stoul(id, nullptr, 16);
+    EXPECT_TRUE(v == 0x711 || v == 0x712) << "frame " << id << " on the redundant bus";
+  }
+  EXPECT_GT(s["metrics"]["can_bus_redundant_frames"].get<double>(), 0);
+  for (const auto& n : s["nodes"]) {
+    if (n["name"] == "can-gateway") {
+      EXPECT_EQ(n["counters"]["devices_on_redundant_bus"].get<double>(), 2) << n.dump();
+    }
+  }
 }

@@ -75,3 +75,40 @@ add_test(NAME vcan.devices_and_swap_in
           ${CMAKE_CURRENT_SOURCE_DIR}/swap_in_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/swap-in)
 set_tests_properties(vcan.devices_and_swap_in PROPERTIES
   LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm)
+
+# The papers' scenarios on vcan0, each against the same scenario on the userspace bus (on the
+# host), and the redundant buses A/B on vcan0/vcan1 with bus B nominal. zhang_hao_damping (2000 s
+# of sim) stays out of the VM: about 7 min under TCG; the other Zhang-Hao scenarios cover its
+# jets and wheels.
+set(vcan_papers gou_li_tracking zhang_hao_damping_6jet zhang_hao_yaw90)
+set(vcan_paper_files)
+foreach(p ${vcan_papers})
+  list(APPEND vcan_paper_files ${HIL_SOURCE_DIR}/config/scenarios/${p}.yaml)
+endforeach()
+add_test(NAME vcan.papers_and_bus_b
+  COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --share ${vcan_results} --timeout 1500 --
+          ${CMAKE_CURRENT_SOURCE_DIR}/papers_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/papers
+          ${vcan_paper_files})
+set_tests_properties(vcan.papers_and_bus_b PROPERTIES
+  LABELS vcan TIMEOUT 1800 RESOURCE_LOCK vcan_vm FIXTURES_SETUP vcan_papers)
+set(domain 220)
+foreach(p ${vcan_papers})
+  add_test(NAME vcan.${p}_userspace_reference
+    COMMAND ${vcan_bin}/hil run ${HIL_SOURCE_DIR}/config/scenarios/${p}.yaml --can sim:hil-vcan-ref-${p}
+            --domain ${domain} --out ${vcan_results}/papers-userspace/${p} --no-progress --no-plots)
+  set_tests_properties(vcan.${p}_userspace_reference PROPERTIES
+    LABELS vcan TIMEOUT 600 FIXTURES_SETUP vcan_papers_reference)
+  math(EXPR domain "${domain} + 1")
+endforeach()
+foreach(pair
+    "papers_match_userspace:PapersOnSocketCanMatchTheUserspaceBusRuns"
+    "bus_b_nominal_on_vcan1:BusBNominalCarriesTheTrafficBusAHeartbeats")
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 name)
+  list(GET pair 1 gtest)
+  add_test(NAME vcan.${name} COMMAND test_vcan_results --gtest_filter=VcanResults.${gtest})
+  string(REPLACE ";" "," papers_env "${vcan_papers}")
+  set_tests_properties(vcan.${name} PROPERTIES
+    LABELS vcan TIMEOUT 60 ENVIRONMENT "HIL_VCAN_RESULTS=${vcan_results};HIL_VCAN_PAPERS=${papers_env}"
+    FIXTURES_REQUIRED "vcan_papers;vcan_papers_reference")
+endforeach()

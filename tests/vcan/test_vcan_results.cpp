@@ -40,8 +40,12 @@ constexpr double kRelTol = 1e-9;
 // Metrics that describe the machine or the transport, not the physics.
 // Not compared: wall-clock figures, and what depends on them - the gateway's can_frames count the
 // heartbeats it heard (one per device every 100 ms of wall time), device_boot_ms is a duration.
+// The bus figures differ by the injected frames and the wall-clock traffic: compared per COB-ID
+// in BusLoadAgreesWithCanbusloadAndTheUserspaceBus instead.
 const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "nodes_alive_max",
-                                           "can_frames", "device_boot_ms"};
+                                           "can_frames", "device_boot_ms", "can_bus_frames",
+                                           "can_bus_bits", "can_bus_load_pct", "can_bus_load_peak_pct",
+                                           "can_bus_busy_s", "can_bus_max_wait_us"};
 
 // COB-IDs whose frame count depends on wall time or on the injected faults, not on the
 // scenario: heartbeats (0x701..0x77F), the wheels' event-driven TPDO2 (0x281..0x2FF: status on
@@ -97,6 +101,10 @@ TEST_F(VcanResults, BenchPassedOnSocketCan) {
   EXPECT_EQ(s.at("can"), "socketcan:vcan0");
   EXPECT_TRUE(s.at("passed").get<bool>()) << s.dump(2);
   EXPECT_EQ(s.at("time_mode"), "lockstep");
+  // The SocketCAN backend reports its bus load too (hil-canbus --monitor).
+  ASSERT_TRUE(s.at("metrics").contains("can_bus_load_pct")) << s.at("metrics").dump();
+  EXPECT_GT(s.at("metrics").at("can_bus_load_pct").get<double>(), 0.0);
+  EXPECT_LT(s.at("metrics").at("can_bus_load_pct").get<double>(), 50.0);
 }
 
 TEST_F(VcanResults, BenchMetricsMatchTheUserspaceBusRun) {
@@ -180,6 +188,10 @@ TEST_F(VcanResults, MalformedRpdosAreRejectedAndTheDevicesKeepRunning) {
 // The load of the SocketCAN bus, computed by BusLoadMeter from the frames candump saw, against
 // can-utils' canbusload watching the same interface, and against the userspace bus's own
 // accounting of the same scenario (which saw everything but the injected frames).
+double need_summary_sim_s(const fs::path& p) {
+  return read_json(p).at("metrics").at("sim_time_s").get<double>();
+}
+
 TEST_F(VcanResults, BusLoadAgreesWithCanbusloadAndTheUserspaceBus) {
   const fs::path pl = need("bench/vcan0.log");
   const fs::path pc = need("bench/canbusload.txt");
@@ -209,6 +221,25 @@ TEST_F(VcanResults, BusLoadAgreesWithCanbusloadAndTheUserspaceBus) {
     cbl_bits += bits;
   }
   EXPECT_EQ(meter.frames(), cbl_frames) << "candump and canbusload saw different frames";
+  // The run's own bus monitor (hil-canbus --monitor, the SocketCAN backend's can_bus_load_pct in
+  // summary.json) saw the same frames as candump, per COB-ID, and the same load.
+  {
+    const auto mon = read_json(need("bench/run/nodes/canbus.json"));
+    std::map<canid_t, std::uint64_t> dump_ids, mon_ids;
+    for (const std::string& l : read_lines(pl)) {
+      std::istringstream row(l);
+      std::string stamp, iface, text;
+      if (row >> stamp >> iface >> text) ++dump_ids[parse_frame(text).can_id];
+    }
+    for (const auto& [k, v] : mon.at("frames_by_id").items()) {
+      mon_ids[static_cast<canid_t>(std::stoul(k, nullptr, 16))] = v.get<std::uint64_t>();
+    }
+    EXPECT_EQ(mon_ids, dump_ids) << "the bus monitor and candump saw different frames";
+    EXPECT_EQ(mon.at("metrics").at("can_bus_frames").get<std::uint64_t>(), meter.frames());
+    const double sim = need_summary_sim_s(need("bench/run/summary.json"));
+    EXPECT_NEAR(mon.at("metrics").at("can_bus_load_pct").get<double>(),
+                100.0 * meter.load_over(static_cast<std::int64_t>(sim * 1e9)), 1e-9);
+  }
   EXPECT_EQ(meter.bits(), cbl_bits) << "frame_bits() disagrees with canbusload (worst case)";
 
   // The scenario's own traffic, frame for frame per COB-ID, against the userspace bus's count of
@@ -250,6 +281,74 @@ TEST_F(VcanResults, BusLoadAgreesWithCanbusloadAndTheUserspaceBus) {
       static_cast<unsigned long long>(cbl_bits), static_cast<double>(meter.busy_ns()) * 1e-9, sim_s,
       100.0 * meter.load_over(static_cast<std::int64_t>(sim_s * 1e9)),
       static_cast<double>(meter.span_ns()) * 1e-9, 100.0 * meter.average_load());
+}
+
+// The papers' scenarios on vcan0 against the same scenarios on the userspace bus: both pass,
+// and every physics metric agrees (lockstep makes them deterministic: the transport must not
+// change a bit of the physics).
+TEST_F(VcanResults, PapersOnSocketCanMatchTheUserspaceBusRuns) {
+  const char* env = std::getenv("HIL_VCAN_PAPERS");
+  ASSERT_NE(env, nullptr) << "HIL_VCAN_PAPERS is not set (ctest sets it)";
+  std::stringstream list(env);
+  int scenarios = 0;
+  for (std::string name; std::getline(list, name, ',');) {
+    const fs::path pv = need("papers/" + name + "/summary.json");
+    const fs::path pu = need("papers-userspace/" + name + "/summary.json");
+    if (!fs::exists(pv) || !fs::exists(pu)) continue;
+    const auto vm = read_json(pv);
+    const auto us = read_json(pu);
+    EXPECT_TRUE(vm.at("passed").get<bool>()) << name;
+    EXPECT_TRUE(us.at("passed").get<bool>()) << name;
+    EXPECT_EQ(vm.at("can"), "socketcan:vcan0") << name;
+    int compared = 0;
+    for (const auto& [key, value] : vm.at("metrics").items()) {
+      if (kNotPhysics.count(key) != 0 || !value.is_number()) continue;
+      ASSERT_TRUE(us.at("metrics").contains(key)) << name << ": " << key;
+      const double a = value.get<double>();
+      const double b = us.at("metrics").at(key).get<double>();
+      const double scale = std::max({std::abs(a), std::abs(b), 1e-300});
+      EXPECT_LE(std::abs(a - b) / scale, kRelTol) << name << " " << key << ": socketcan " << a << ", userspace " << b;
+      ++compared;
+    }
+    EXPECT_GT(compared, 5) << name;
+    EXPECT_LT(vm.at("metrics").at("can_bus_load_pct").get<double>(), 50.0) << name;
+    std::printf("%s: %d metrics agree; bus load %.2f %% on vcan0, %.2f %% on the userspace bus\n", name.c_str(),
+                compared, vm.at("metrics").at("can_bus_load_pct").get<double>(),
+                us.at("metrics").at("can_bus_load_pct").get<double>());
+    ++scenarios;
+  }
+  EXPECT_GT(scenarios, 0);
+}
+
+// Redundant buses with bus B nominal: candump on vcan1 sees every tick's SYNC and PDOs, on vcan0
+// only the devices' heartbeats; the gateway hears both devices on the redundant bus.
+TEST_F(VcanResults, BusBNominalCarriesTheTrafficBusAHeartbeats) {
+  const fs::path ps = need("papers/bus_b/summary.json");
+  const fs::path l0 = need("papers/bus_b.vcan0.log");
+  const fs::path l1 = need("papers/bus_b.vcan1.log");
+  if (!fs::exists(ps) || !fs::exists(l0) || !fs::exists(l1)) return;
+  const auto s = read_json(ps);
+  EXPECT_TRUE(s.at("passed").get<bool>());
+  EXPECT_EQ(s.at("can"), "socketcan:vcan1");
+  EXPECT_EQ(s.at("can_redundant"), "socketcan:vcan0");
+  auto count = [&](const fs::path& log) {
+    std::map<canid_t, int> ids;
+    for (const std::string& l : read_lines(log)) {
+      std::istringstream row(l);
+      std::string stamp, iface, text;
+      if (row >> stamp >> iface >> text) ++ids[parse_frame(text).can_id];
+    }
+    return ids;
+  };
+  const auto a = count(l0);
+  const auto b = count(l1);
+  const int ticks = node(s, "dynamics")->at("counters").at("ticks").get<int>() + 1;
+  EXPECT_EQ(b.count(0x080) ? b.at(0x080) : 0, ticks);
+  EXPECT_EQ(b.count(0x211) ? b.at(0x211) : 0, ticks);
+  EXPECT_EQ(b.count(0x192) ? b.at(0x192) : 0, ticks);
+  ASSERT_FALSE(a.empty());
+  for (const auto& [id, n] : a) EXPECT_TRUE(id == 0x711 || id == 0x712) << "0x" << std::hex << id << " on vcan0";
+  EXPECT_EQ(node(s, "can-gateway")->at("counters").at("devices_on_redundant_bus"), 2);
 }
 
 }  // namespace

@@ -159,8 +159,8 @@ TEST(DeviceBridge, WheelCommandAndTelemetryRoundTripThroughANodeFromTheEds) {
   EXPECT_EQ(frames[0].can_id, 0x211u);
   EXPECT_EQ(frames[0].can_dlc, 8);
   for (const auto& f : frames) EXPECT_EQ(node.on_frame(f, 2), co::RxResult::handled);
-  bridge.begin_tick();
   EXPECT_FALSE(bridge.tick_complete());
+  EXPECT_EQ(bridge.sets(), 0u);
   (void)node.on_frame(co::make_frame(0x080, 0), 3);
   int tpdos = 0;
   for (const auto& f : drain(node)) {
@@ -199,7 +199,6 @@ TEST(DeviceBridge, AnotherDevicesProfileChangesTheFramesNotTheCode) {
   t.data[1] = 0x30;
   t.data[4] = 0x0C;  // -500 per mille = 0xFE0C
   t.data[5] = 0xFE;
-  bridge.begin_tick();
   ASSERT_TRUE(bridge.on_tpdo(t));
   EXPECT_TRUE(bridge.tick_complete());
   using TF = can_gateway::TelemetryField;
@@ -225,4 +224,20 @@ TEST(DeviceBridge, ValveBankSpreadsChannelsOverItsRpdos) {
   // Valve 6 (frame 3, bytes 4-7) = 6000 us.
   EXPECT_EQ(frames[2].data[4] | frames[2].data[5] << 8, 6000);
   EXPECT_EQ(bridge.tpdo_ids().size(), 3u);
+
+  // Telemetry: three synchronous TPDOs per SYNC. The first SYNC's set loses its third frame:
+  // the next SYNC's first frame gives it up, and the second set completes as set 1.
+  auto tpdo = [](uint32_t id) { return co::make_frame(id, 8); };
+  EXPECT_TRUE(bridge.on_tpdo(tpdo(0x1B0)));
+  EXPECT_TRUE(bridge.on_tpdo(tpdo(0x2B0)));
+  EXPECT_FALSE(bridge.tick_complete());
+  EXPECT_TRUE(bridge.on_tpdo(tpdo(0x1B0)));
+  EXPECT_EQ(bridge.incomplete_sets(), 1u);
+  EXPECT_EQ(bridge.sets(), 1u);
+  EXPECT_TRUE(bridge.on_tpdo(tpdo(0x2B0)));
+  EXPECT_TRUE(bridge.on_tpdo(tpdo(0x3B0)));
+  EXPECT_TRUE(bridge.tick_complete());
+  bridge.next_set();
+  EXPECT_EQ(bridge.sets(), 2u);
+  EXPECT_FALSE(bridge.tick_complete());
 }
