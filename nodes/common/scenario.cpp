@@ -315,7 +315,13 @@ Scenario load_scenario(const std::filesystem::path& file) {
     s.can.nominal = nominal[0];
   }
   if (auto t = root.find("time")) {
-    t->check_keys({"mode", "time_scale", "physics_rate_hz", "control_rate_hz"});
+    t->check_keys({"mode", "time_scale", "physics_rate_hz", "control_rate_hz", "rt_priority", "rt_cpu",
+                   "rt_lock_memory"});
+    s.time.rt_priority = static_cast<int>(t->get_int("rt_priority", 0));
+    if (s.time.rt_priority < 0 || s.time.rt_priority > 99) throw t->at("rt_priority").error("must be 0..99 (0 = no SCHED_FIFO)");
+    s.time.rt_cpu = static_cast<int>(t->get_int("rt_cpu", -1));
+    if (s.time.rt_cpu < -1 || s.time.rt_cpu > 1023) throw t->at("rt_cpu").error("must be -1 (no pinning) or a CPU number");
+    s.time.rt_lock_memory = t->get_bool("rt_lock_memory", true);
     if (auto m = t->find("mode")) {
       const std::string mode = m->as_string();
       if (mode == "lockstep") {

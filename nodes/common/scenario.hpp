@@ -40,6 +40,11 @@ struct TimeConfig {
   int64_t physics_step_ns = 1'000'000;   ///< [ns] derived
   int64_t control_period_ns = 100'000'000;  ///< [ns] derived
   int steps_per_tick = 100;        ///< derived
+  /// Real-time mode, for the clock master's loop: SCHED_FIFO priority (0 = none), CPU to pin
+  /// to (-1 = none), mlockall. Each falls back with a warning when the system refuses it.
+  int rt_priority = 0;
+  int rt_cpu = -1;
+  bool rt_lock_memory = true;
 };
 
 struct InitialState {

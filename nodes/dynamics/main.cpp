@@ -10,7 +10,9 @@
 #include <ctime>
 #include <set>
 
+#include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/realtime.hpp"
 #include "nodes/dynamics/effect_inputs.hpp"
 #include "nodes/dynamics/multibody/multibody.hpp"
 #include "nodes/dynamics/run_metrics.hpp"
@@ -203,6 +205,14 @@ int run(node::NodeContext& ctx) {
   };
   observe_tracking(0.0);
   uint64_t late_ticks = 0;
+  node::LoopTimer loop;
+  if (!lockstep) {
+    const auto rt = node::apply_realtime({sc.time.rt_lock_memory, sc.time.rt_priority, sc.time.rt_cpu});
+    spdlog::info("real time: {}", rt.summary);
+    ctx.metrics.counter("rt_memory_locked", rt.memory_locked ? 1 : 0);
+    ctx.metrics.counter("rt_fifo", rt.fifo ? 1 : 0);
+    ctx.metrics.counter("rt_pinned", rt.pinned ? 1 : 0);
+  }
   const int64_t wall0 = node::monotonic_ns();
   const double wall_period = static_cast<double>(sc.time.control_period_ns) / sc.time.time_scale;
 
@@ -247,8 +257,10 @@ int run(node::NodeContext& ctx) {
       }
     } else {
       const auto deadline = wall0 + static_cast<int64_t>(wall_period * static_cast<double>(k + 1));
-      if (node::monotonic_ns() > deadline) ++late_ticks;
+      const bool late = node::monotonic_ns() > deadline;
+      if (late) ++late_ticks;
       sleep_until(deadline);
+      loop.woke(deadline, node::monotonic_ns(), late);
       take_effects(k);
     }
 
@@ -298,6 +310,9 @@ int run(node::NodeContext& ctx) {
     observe_tracking(x.t_s);
     csv.row(x, make_truth(model, state, mws, k + 1, 0), metrics.jet_impulse_Nms(),
             metrics.attitude_error_deg(state.q_BN));
+    if (!lockstep) {
+      loop.done(node::monotonic_ns(), wall0 + static_cast<int64_t>(wall_period * static_cast<double>(k + 2)));
+    }
   }
 
   const double wall_s = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
@@ -312,6 +327,8 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("unknown_effects",
                       static_cast<double>(wheels.unknown() + jets.unknown() + gimbals.unknown()));
   ctx.metrics.counter("late_ticks", static_cast<double>(late_ticks));
+  // The clock master's loop: wake-up latency past each deadline and work per tick.
+  if (!lockstep) loop.write(ctx.metrics, "tick");
   spdlog::info("done: rate {:.3e} rad/s at the end, {:.1f} s wall", state.omega_BN_B.norm(), wall_s);
   return 0;
 }

@@ -393,6 +393,15 @@ TEST(HilCanSdo, ReadsAndWritesADeviceOfARunningBench) {
       EXPECT_GE(n["counters"]["heartbeat_timeouts"].get<double>(), 1) << n.dump();
     }
   }
+  // The clock master ran its loop as the scenario asked (root here: nothing refused) and
+  // reported the loop's timing: 800 ticks of wake-up latency and work.
+  EXPECT_NE(slurp(out / "logs" / "dynamics.log").find("real time: memory locked, SCHED_FIFO 80, CPU 0"),
+            std::string::npos);
+  const auto& m = s["metrics"];
+  EXPECT_EQ(m["tick_wake_count"].get<double>(), 800);
+  EXPECT_GT(m["tick_wake_p999_us"].get<double>(), 0);
+  EXPECT_GE(m["tick_wake_max_us"].get<double>(), m["tick_wake_p99_us"].get<double>());
+  EXPECT_EQ(m["tick_exec_count"].get<double>(), 800);
 }
 
 TEST(HilRun, DeviceWithAnotherIdentityFailsTheRunNamingIt) {

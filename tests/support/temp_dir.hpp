@@ -8,6 +8,15 @@
 
 namespace hil::test {
 
+/// The whole content of a text file ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string text;
+  char buf[4096];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) text.append(buf, static_cast<std::size_t>(in.gcount()));
+  return text;
+}
+
 class TempDir {
  public:
   TempDir() {

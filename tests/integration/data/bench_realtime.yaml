@@ -4,7 +4,7 @@ scenario: bench_realtime
 description: walking skeleton in real time, for tools against a running bench
 spacecraft: ../../../config/spacecraft/two_wheel_skeleton.yaml
 duration_s: 80
-time: {mode: realtime, time_scale: 10, physics_rate_hz: 1000, control_rate_hz: 10}
+time: {mode: realtime, time_scale: 10, physics_rate_hz: 1000, control_rate_hz: 10, rt_priority: 80, rt_cpu: 0}
 initial_state:
   omega_BN_B_deg_s: [0.6017, -0.5014, 0.6217]
   wheel_momentum_Nms: [0.6, 0.8]

@@ -2,3 +2,8 @@ add_executable(test_scenario test_scenario.cpp)
 target_link_libraries(test_scenario PRIVATE hil::config hil::test_support)
 hil_set_warnings(test_scenario)
 gtest_discover_tests(test_scenario PROPERTIES LABELS unit)
+
+add_executable(test_loop_timing test_loop_timing.cpp)
+target_link_libraries(test_loop_timing PRIVATE hil::node_runtime hil::test_support hil::test_alloc_counter)
+hil_set_warnings(test_loop_timing)
+gtest_discover_tests(test_loop_timing PROPERTIES LABELS unit)

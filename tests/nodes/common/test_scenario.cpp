@@ -202,10 +202,7 @@ TEST(Scenario, GouLiCommandFromTheFile) {
 }
 
 TEST(ScenarioErrors, GouLiCommandRejectsBadSlews) {
-  const std::string text = [] {
-    std::ifstream in(hil::test::source_path("config/scenarios/gou_li_tracking.yaml"));
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }();
+  const std::string text = hil::test::read_text(hil::test::source_path("config/scenarios/gou_li_tracking.yaml"));
   auto bad = [&](const std::string& from, const std::string& to, const char* expect) {
     std::string t = text;
     const auto at = t.find(from);
