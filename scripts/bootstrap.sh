@@ -30,7 +30,7 @@ packages=(
   libgtest-dev libgmock-dev
   can-utils iproute2 gnuplot-nox
   qemu-system-x86 busybox-static cpio xz-utils tshark
-  python3-can
+  python3-can rt-tests
 )
 
 missing=()

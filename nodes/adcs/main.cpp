@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "nodes/adcs/law_factory.hpp"
+#include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
 
 using namespace hil;
@@ -29,6 +30,12 @@ int run(node::NodeContext& ctx) {
   dds::Reader<msg::AttitudeSample> attitude(*ctx.participant);
   dds::Reader<msg::EncoderSample> encoders(*ctx.participant);
   dds::Reader<msg::WheelTelemetry> wheel_tm(*ctx.participant);
+  // Send times of the last wheel commands by tick, for the end-to-end latency.
+  constexpr std::size_t kE2eSlots = 64;
+  std::array<int64_t, kE2eSlots> sent_tick{};
+  std::array<int64_t, kE2eSlots> sent_ns{};
+  sent_tick.fill(-1);
+  node::LatencyHistogram e2e;
   dds::Writer<msg::WheelCommand> wheel_cmd(*ctx.participant);
   dds::Writer<msg::ThrusterCommand> jet_cmd(*ctx.participant);
   dds::Writer<msg::GimbalCommand> gimbal_cmd(*ctx.participant);
@@ -70,6 +77,13 @@ int run(node::NodeContext& ctx) {
     }
     msg::WheelTelemetry w{};
     while (wheel_tm.take(w)) {
+      // End to end: this command's tick sent -> gateway -> CAN -> device applies it at SYNC ->
+      // TPDO -> gateway -> telemetry of that tick back here (first wheel to report it).
+      const std::size_t slot = static_cast<std::size_t>(w.tick % kE2eSlots);
+      if (sent_tick[slot] == static_cast<int64_t>(w.tick)) {
+        e2e.add(node::monotonic_ns() - sent_ns[slot]);
+        sent_tick[slot] = -1;
+      }
       if (w.wheel < msg::kMaxWheels) {
         speed[w.wheel] = w.speed_rad_s;
         applied[w.wheel] = w.torque_Nm;
@@ -150,6 +164,9 @@ int run(node::NodeContext& ctx) {
       c.tick = k;
       c.count = static_cast<uint8_t>(n_wheels);
       for (std::size_t i = 0; i < n_wheels; ++i) c.torque_Nm[i] = out.wheel_torque_Nm[i];
+      const std::size_t slot = static_cast<std::size_t>(k % kE2eSlots);
+      sent_tick[slot] = static_cast<int64_t>(k);
+      sent_ns[slot] = node::monotonic_ns();
       if (!wheel_cmd.write(c)) ctx.health->count_error();
     }
     if (n_jets > 0) {
@@ -171,6 +188,13 @@ int run(node::NodeContext& ctx) {
     ++commands;
   }
   ctx.metrics.counter("commands", static_cast<double>(commands));
+  if (e2e.count() > 0) {
+    ctx.metrics.metric("e2e_command_to_telemetry_p50_us", static_cast<double>(e2e.percentile(0.5)) * 1e-3);
+    ctx.metrics.metric("e2e_command_to_telemetry_p99_us", static_cast<double>(e2e.percentile(0.99)) * 1e-3);
+    ctx.metrics.metric("e2e_command_to_telemetry_p999_us", static_cast<double>(e2e.percentile(0.999)) * 1e-3);
+    ctx.metrics.metric("e2e_command_to_telemetry_max_us", static_cast<double>(e2e.max()) * 1e-3);
+    ctx.metrics.metric("e2e_command_to_telemetry_count", static_cast<double>(e2e.count()));
+  }
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
   ctx.metrics.counter("incomplete_ticks", static_cast<double>(waits_timed_out));
   return 0;

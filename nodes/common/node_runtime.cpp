@@ -1,5 +1,7 @@
 #include "nodes/common/node_runtime.hpp"
 
+#include <sys/resource.h>
+
 #include <CLI/CLI.hpp>
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -71,7 +73,16 @@ void MetricsFile::write(const NodeOptions& opts, const char* type) const {
   std::filesystem::create_directories(dir, ec);
   const auto file = dir / (opts.name + ".json");
   std::ofstream out(file);
-  nlohmann::json j{{"node", opts.name}, {"type", type}, {"metrics", metrics_}, {"counters", counters_}};
+  // What the process cost: peak resident memory and CPU time (user + system) so far.
+  rusage ru{};
+  nlohmann::json resources = nlohmann::json::object();
+  if (getrusage(RUSAGE_SELF, &ru) == 0) {
+    resources["max_rss_kB"] = ru.ru_maxrss;
+    resources["cpu_user_s"] = static_cast<double>(ru.ru_utime.tv_sec) + static_cast<double>(ru.ru_utime.tv_usec) * 1e-6;
+    resources["cpu_system_s"] = static_cast<double>(ru.ru_stime.tv_sec) + static_cast<double>(ru.ru_stime.tv_usec) * 1e-6;
+  }
+  nlohmann::json j{{"node", opts.name}, {"type", type}, {"metrics", metrics_}, {"counters", counters_},
+                   {"resources", resources}};
   out << j.dump(2) << "\n";
   if (!out) spdlog::error("cannot write metrics file {}", file.string());
 }

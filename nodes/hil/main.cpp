@@ -6,6 +6,7 @@
 
 #include <iostream>
 
+#include "nodes/hil/bench.hpp"
 #include "nodes/hil/can_tool.hpp"
 #include "nodes/hil/compare.hpp"
 #include "nodes/hil/run_scenario.hpp"
@@ -57,6 +58,24 @@ int main(int argc, char** argv) {
   cmd_compare->add_option("--plot", compare_plot,
                           "Also write a PNG of the runs' cumulative jet impulse (needs gnuplot)");
 
+  hil::launcher::BenchOptions bench;
+  auto* cmd_bench = app.add_subcommand(
+      "bench", "Timing benchmark: the machine's floor (cyclictest, ddsperf, a raw CAN round trip) and "
+               "the testbed (lockstep and real-time runs) in one run; writes OUT/bench.json with "
+               "every figure, its raw percentiles and the ratios that are the result. Exit 0, 1 when "
+               "a testbed run failed, 2 for bad input.");
+  cmd_bench->add_option("--out", bench.out, "Output directory")->required();
+  cmd_bench->add_option("--duration", bench.duration_s, "Wall seconds of each floor measurement and real-time run")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  cmd_bench->add_option("--lockstep-sim", bench.lockstep_sim_s, "Simulated seconds of the lockstep run")
+      ->check(CLI::Range(1.0, 100000.0))
+      ->capture_default_str();
+  cmd_bench->add_option("--can", bench.can, "CAN backend: auto | socketcan:IFACE | sim:NAME")->capture_default_str();
+  cmd_bench->add_option("--domain", bench.domain, "DDS domain id of the runs (0-232)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+
   auto* cmd_can = app.add_subcommand("can", "CAN bus tools against a running bench");
   cmd_can->require_subcommand(1);
   hil::launcher::CanSdoOptions sdo;
@@ -93,6 +112,7 @@ int main(int argc, char** argv) {
   run.log_level = log_level;
 
   if (*cmd_run) return hil::launcher::run_scenario(run);
+  if (*cmd_bench) return hil::launcher::run_bench(bench);
   if (*cmd_sdo) {
     sdo.write = sdo_op == "write";
     if (*value_opt) sdo.value = sdo_value;

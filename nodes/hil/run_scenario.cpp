@@ -414,6 +414,7 @@ int run_scenario(const RunOptions& opts) {
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json nodes = nlohmann::json::array();
   int bad_exits = 0;
+  double rss_kB = 0.0, cpu_s = 0.0;
   for (const auto& st : finals) {
     nlohmann::json n{{"name", st.name}, {"type", types[st.name]}, {"pid", st.pid}};
     if (st.state == ChildState::exited) {
@@ -427,6 +428,12 @@ int run_scenario(const RunOptions& opts) {
     const auto j = read_json(out / "nodes" / (st.name + ".json"));
     if (j.is_object()) {
       if (j.contains("counters")) n["counters"] = j["counters"];
+      if (j.contains("resources") && j["resources"].is_object()) {
+        const auto& r = j["resources"];
+        n["resources"] = r;
+        rss_kB += r.value("max_rss_kB", 0.0);
+        cpu_s += r.value("cpu_user_s", 0.0) + r.value("cpu_system_s", 0.0);
+      }
       if (j.contains("metrics") && j["metrics"].is_object()) {
         for (const auto& [k, v] : j["metrics"].items()) {
           if (metrics.contains(k)) spdlog::warn("metric '{}' reported by two nodes; keeping the first", k);
@@ -439,6 +446,10 @@ int run_scenario(const RunOptions& opts) {
   metrics["nodes_alive_max"] = alive_max;
   metrics["nodes_failed"] = bad_exits;
   metrics["wall_time_s"] = wall_s;
+  // The nodes' peak resident memory summed (an upper bound of the stack's: peaks need not
+  // coincide) and their CPU time.
+  metrics["stack_max_rss_MB"] = rss_kB / 1024.0;
+  metrics["stack_cpu_s"] = cpu_s;
 
   bool criteria_ok = false;
   nlohmann::json criteria = evaluate_criteria(sc, metrics, criteria_ok);

@@ -455,3 +455,33 @@ TEST(HilRun, RedundantBusesCarryTrafficOnTheNominalOneHeartbeatsOnBoth) {
     }
   }
 }
+
+TEST(HilBench, OneRunWritesEveryFigureWithItsSource) {
+  TempDir dir;
+  const auto out = dir.path() / "bench";
+  auto p = spawn_hil({"bench", "--out", out.string(), "--duration", "1", "--lockstep-sim", "5", "--domain", "225"}, dir.path() / "hil.txt");
+  const int rc = wait_exit(p.pid, std::chrono::seconds(200));
+  const std::string text = slurp(dir.path() / "hil.txt");
+  ASSERT_EQ(rc, 0) << text;
+  const json b = json::parse(slurp(out / "bench.json"));
+  // The floor, measured in this run.
+  for (const char* k : {"cyclictest", "ddsperf", "can_round_trip"}) {
+    ASSERT_TRUE(b["floor"].contains(k)) << k;
+    EXPECT_FALSE(b["floor"][k].contains("error")) << b["floor"][k].dump();
+  }
+  EXPECT_GT(b["floor"]["cyclictest"]["count"].get<double>(), 500);
+  EXPECT_GT(b["floor"]["ddsperf"]["roundtrip_p50_us"].get<double>(), 0);
+  EXPECT_GT(b["floor"]["can_round_trip"]["count"].get<double>(), 100);
+  // The testbed's runs, each with its loop and end-to-end figures.
+  EXPECT_EQ(b["testbed"]["realtime_1khz"]["tick_wake_count"].get<double>(), 1000);
+  EXPECT_EQ(b["testbed"]["realtime_100hz"]["tick_wake_count"].get<double>(), 100);
+  EXPECT_GT(b["testbed"]["lockstep_100hz"]["realtime_factor"].get<double>(), 1.0);
+  EXPECT_GT(b["testbed"]["realtime_100hz"]["e2e_command_to_telemetry_count"].get<double>(), 50);
+  // Every figure has a value (a ratio measured now), its target and where it came from.
+  for (const char* k : {"lockstep_speedup", "wakeup_p999_vs_cyclictest", "e2e_p50_vs_ddsperf",
+                        "e2e_p999_vs_control_period", "stack_rss_MB", "deadline_miss_rate_1khz"}) {
+    ASSERT_TRUE(b["figures"].contains(k)) << k;
+    EXPECT_TRUE(b["figures"][k]["value"].is_number()) << k << ": " << b["figures"][k].dump();
+    EXPECT_FALSE(b["figures"][k]["from"].get<std::string>().empty()) << k;
+  }
+}

@@ -45,7 +45,14 @@ constexpr double kRelTol = 1e-9;
 const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "nodes_alive_max",
                                            "can_frames", "device_boot_ms", "can_bus_frames",
                                            "can_bus_bits", "can_bus_load_pct", "can_bus_load_peak_pct",
-                                           "can_bus_busy_s", "can_bus_max_wait_us"};
+                                           "can_bus_busy_s", "can_bus_max_wait_us", "stack_max_rss_MB",
+                                           "stack_cpu_s"};
+
+// Timing and resource figures (e2e_*, tick_*, stack_*) are wall-clock measurements too.
+bool not_physics(const std::string& key) {
+  return kNotPhysics.count(key) != 0 || key.rfind("e2e_", 0) == 0 || key.rfind("tick_", 0) == 0 ||
+         key.rfind("stack_", 0) == 0;
+}
 
 // COB-IDs whose frame count depends on wall time or on the injected faults, not on the
 // scenario: heartbeats (0x701..0x77F), the wheels' event-driven TPDO2 (0x281..0x2FF: status on
@@ -120,7 +127,7 @@ TEST_F(VcanResults, BenchMetricsMatchTheUserspaceBusRun) {
   int compared = 0;
   int exact = 0;
   for (const auto& [key, value] : mv.items()) {
-    if (kNotPhysics.count(key) != 0 || !value.is_number()) continue;
+    if (not_physics(key) || !value.is_number()) continue;
     ASSERT_TRUE(mu.contains(key)) << "metric " << key << " missing from the userspace run";
     const double a = value.get<double>();
     const double b = mu.at(key).get<double>();
@@ -302,7 +309,7 @@ TEST_F(VcanResults, PapersOnSocketCanMatchTheUserspaceBusRuns) {
     EXPECT_EQ(vm.at("can"), "socketcan:vcan0") << name;
     int compared = 0;
     for (const auto& [key, value] : vm.at("metrics").items()) {
-      if (kNotPhysics.count(key) != 0 || !value.is_number()) continue;
+      if (not_physics(key) || !value.is_number()) continue;
       ASSERT_TRUE(us.at("metrics").contains(key)) << name << ": " << key;
       const double a = value.get<double>();
       const double b = us.at("metrics").at(key).get<double>();
