@@ -16,6 +16,7 @@
 #include "bus/canopen/node.hpp"
 #include "nodes/common/yaml_reader.hpp"
 #include "nodes/rw_driver/reaction_wheel_model.hpp"
+#include "tests/bus/canopen/canopen_test_util.hpp"
 #include "tests/support/alloc_counter.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -36,32 +37,10 @@ namespace {
 constexpr uint8_t kId = 0x11;
 constexpr double kTight = 1e-12;  // [relative] closed forms evaluated the same way
 
-can_frame F(uint32_t id, std::initializer_list<uint8_t> bytes) {
-  can_frame f{};
-  f.can_id = id;
-  f.can_dlc = static_cast<uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (const uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
-
-std::string hex(const can_frame& f) {
-  char buf[64];
-  int n = std::snprintf(buf, sizeof buf, "%03X#", static_cast<unsigned>(f.can_id));
-  for (int i = 0; i < f.can_dlc && i < 8; ++i) {
-    n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[i]);
-  }
-  return buf;
-}
-
-::testing::AssertionResult FrameIs(const can_frame& f, uint32_t id,
-                                   std::initializer_list<uint8_t> bytes) {
-  const can_frame want = F(id, bytes);
-  bool same = f.can_id == want.can_id && f.can_dlc == want.can_dlc;
-  for (int i = 0; same && i < f.can_dlc; ++i) same = f.data[i] == want.data[i];
-  if (same) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "frame " << hex(f) << ", expected " << hex(want);
-}
+// Frame builders and the frame-exact comparison of the CANopen stack's own tests.
+using hil::canopen::test::F;
+using hil::canopen::test::FrameIs;
+using hil::canopen::test::hex;
 
 std::string eds_path() { return hil::test::source_path("config/devices/reaction_wheel.eds"); }
 
