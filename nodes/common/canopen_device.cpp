@@ -14,13 +14,13 @@ constexpr uint8_t sync_counter_for_tick(uint64_t tick) noexcept {
 }
 }  // namespace
 
-CanopenDevice::CanopenDevice(NodeContext& ctx, const std::filesystem::path& eds, uint8_t node_id,
+CanopenDevice::CanopenDevice(NodeContext& ctx, const canopen::Eds& eds, uint8_t node_id,
                              DeviceModel& model)
     : ctx_(ctx), model_(model) {
   canopen::NodeConfig nc;
   nc.node_id = node_id;
   nc.tx_capacity = 128;
-  node_ = std::make_unique<canopen::Node>(canopen::load_object_dictionary(eds, node_id), nc, &model);
+  node_ = std::make_unique<canopen::Node>(canopen::build_object_dictionary(eds, node_id), nc, &model);
   model_.attach(*node_);
   can_ = can::open_channel(ctx.opts.can);
   if (!ctx.opts.can_redundant.empty()) {

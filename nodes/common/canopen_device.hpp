@@ -26,6 +26,7 @@
 #include <memory>
 
 #include "bus/can/channel.hpp"
+#include "bus/canopen/eds.hpp"
 #include "bus/canopen/node.hpp"
 #include "nodes/common/device_model.hpp"
 #include "nodes/common/node_runtime.hpp"
@@ -34,12 +35,11 @@ namespace hil::node {
 
 class CanopenDevice {
  public:
-  /// Loads the EDS for `node_id` (throws canopen::EdsError / std::invalid_argument naming the
-  /// file and object), opens the context's CAN channel with filters for the node's frames,
-  /// builds the node and attaches `model`. The model's configure() may run after this and
-  /// before run().
-  CanopenDevice(NodeContext& ctx, const std::filesystem::path& eds, uint8_t node_id,
-                DeviceModel& model);
+  /// Builds the node's dictionary from `eds` (the device profile's, already parsed) for
+  /// `node_id` (throws canopen::EdsError / std::invalid_argument naming the object), opens the
+  /// context's CAN channel with filters for the node's frames, builds the node and attaches
+  /// `model`. The model's configure() may run after this and before run().
+  CanopenDevice(NodeContext& ctx, const canopen::Eds& eds, uint8_t node_id, DeviceModel& model);
   ~CanopenDevice();
   CanopenDevice(const CanopenDevice&) = delete;
   CanopenDevice& operator=(const CanopenDevice&) = delete;

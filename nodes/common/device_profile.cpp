@@ -107,6 +107,13 @@ const FieldBinding* DeviceProfile::command(const std::string& field) const noexc
   }
   return nullptr;
 }
+const YamlReader& DeviceProfile::model_node() const {
+  if (!model) {
+    throw ConfigError(file.string() + ": no 'model:' mapping (the emulated device's physical parameters)");
+  }
+  return *model;
+}
+
 const FieldBinding* DeviceProfile::telemetry_field(const std::string& field) const noexcept {
   for (const auto& b : telemetry) {
     if (b.field == field) return &b;
@@ -185,6 +192,7 @@ DeviceProfile load_device_profile(const std::filesystem::path& file, DeviceKind 
                               canopen::PdoDirection::receive, channels, eds_name);
   p.telemetry = parse_bindings(root.at("telemetry"), known_telemetry(kind), layouts,
                                canopen::PdoDirection::transmit, channels, eds_name);
+  p.model = root.find("model");
   return p;
 }
 

@@ -38,6 +38,7 @@
 
 #include "bus/canopen/eds.hpp"
 #include "bus/canopen/pdo_layout.hpp"
+#include "nodes/common/yaml_reader.hpp"
 
 namespace hil::config {
 
@@ -72,8 +73,13 @@ struct DeviceProfile {
   std::vector<SdoWrite> configure;
   std::vector<FieldBinding> commands;
   std::vector<FieldBinding> telemetry;
+  /// `model:` (the emulated device's physics), for the device's own loader; none for a profile
+  /// of a real device.
+  std::optional<YamlReader> model;
 
   [[nodiscard]] const FieldBinding* command(const std::string& field) const noexcept;
+  /// `model:`; throws ConfigError naming the file when the profile has none.
+  [[nodiscard]] const YamlReader& model_node() const;
   [[nodiscard]] const FieldBinding* telemetry_field(const std::string& field) const noexcept;
 };
 

@@ -11,7 +11,6 @@
 
 #include "nodes/common/canopen_device.hpp"
 #include "nodes/common/truth_follower.hpp"
-#include "nodes/common/yaml_reader.hpp"
 #include "nodes/gimbal_driver/gimbal_model.hpp"
 
 using namespace hil;
@@ -26,7 +25,7 @@ int run(node::NodeContext& ctx) {
   const std::size_t axes = p.joint_indices.size();
 
   const auto profile = config::load_device_profile(p.profile_file, config::DeviceKind::gimbal_motor, p.node_id, axes);
-  auto params = gimbal_driver::load_gimbal_params(config::YamlReader::load_file(p.profile_file).at("model"));
+  auto params = gimbal_driver::load_gimbal_params(profile.model_node());
   params.axis_count = axes;
   std::vector<const config::JointSpec*> specs;
   for (const auto& a : sc.appendages) {
@@ -39,7 +38,7 @@ int run(node::NodeContext& ctx) {
     if (std::isfinite(j.max_rad)) params.axes[i].max_rad = j.max_rad;
   }
   gimbal_driver::GimbalMotorModel model(params, static_cast<double>(period) * 1e-9);
-  node::CanopenDevice dev(ctx, profile.eds_file, p.node_id, model);
+  node::CanopenDevice dev(ctx, profile.eds, p.node_id, model);
   model.configure();
 
   node::TruthFollower truth(*ctx.participant);

@@ -8,7 +8,6 @@
 
 #include "nodes/common/canopen_device.hpp"
 #include "nodes/common/truth_follower.hpp"
-#include "nodes/common/yaml_reader.hpp"
 #include "nodes/rw_driver/reaction_wheel_model.hpp"
 
 using namespace hil;
@@ -23,11 +22,11 @@ int run(node::NodeContext& ctx) {
   const int64_t period = ctx.scenario.time.control_period_ns;
 
   const auto profile = config::load_device_profile(p.profile_file, config::DeviceKind::reaction_wheel, p.node_id, 1);
-  auto params = rw_driver::load_reaction_wheel_params(config::YamlReader::load_file(p.profile_file).at("model"));
+  auto params = rw_driver::load_reaction_wheel_params(profile.model_node());
   params.max_torque_Nm = wheel.max_torque_Nm;
   params.max_speed_rad_s = wheel.max_speed_rad_s;
   rw_driver::ReactionWheelModel model(params, static_cast<double>(period) * 1e-9);
-  node::CanopenDevice dev(ctx, profile.eds_file, p.node_id, model);
+  node::CanopenDevice dev(ctx, profile.eds, p.node_id, model);
   model.configure();
 
   node::TruthFollower truth(*ctx.participant);

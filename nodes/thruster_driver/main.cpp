@@ -7,7 +7,6 @@
 #include <spdlog/spdlog.h>
 
 #include "nodes/common/canopen_device.hpp"
-#include "nodes/common/yaml_reader.hpp"
 #include "nodes/thruster_driver/valve_model.hpp"
 
 using namespace hil;
@@ -21,14 +20,14 @@ int run(node::NodeContext& ctx) {
 
   const auto profile = config::load_device_profile(p.profile_file, config::DeviceKind::thruster_valve, p.node_id,
                                                    p.thruster_indices.size());
-  auto params = thruster_driver::load_valve_params(config::YamlReader::load_file(p.profile_file).at("model"));
+  auto params = thruster_driver::load_valve_params(profile.model_node());
   params.valve_count = p.thruster_indices.size();
   for (std::size_t i = 0; i < params.valve_count; ++i) {
     const auto& t = sc.thrusters[static_cast<std::size_t>(p.thruster_indices[i])];
     params.valves[i] = {t.thrust_N, t.nozzle_count(), t.isp_s, t.min_on_time_s};
   }
   thruster_driver::ThrusterValveModel model(params, static_cast<double>(period) * 1e-9);
-  node::CanopenDevice dev(ctx, profile.eds_file, p.node_id, model);
+  node::CanopenDevice dev(ctx, profile.eds, p.node_id, model);
   model.configure();
 
   dds::Writer<msg::ThrusterEffect> effect(*ctx.participant);

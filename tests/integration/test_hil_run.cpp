@@ -60,13 +60,7 @@ int wait_exit(pid_t pid, std::chrono::seconds limit) {
   return -1;
 }
 
-std::string slurp(const std::filesystem::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::string text;
-  char buf[4096];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) text.append(buf, static_cast<std::size_t>(in.gcount()));
-  return text;
-}
+std::string slurp(const std::filesystem::path& f) { return hil::test::read_text(f); }
 
 json read_summary(const std::filesystem::path& out) {
   std::ifstream in(out / "summary.json");
