@@ -188,13 +188,7 @@ int run(node::NodeContext& ctx) {
     ++commands;
   }
   ctx.metrics.counter("commands", static_cast<double>(commands));
-  if (e2e.count() > 0) {
-    ctx.metrics.metric("e2e_command_to_telemetry_p50_us", static_cast<double>(e2e.percentile(0.5)) * 1e-3);
-    ctx.metrics.metric("e2e_command_to_telemetry_p99_us", static_cast<double>(e2e.percentile(0.99)) * 1e-3);
-    ctx.metrics.metric("e2e_command_to_telemetry_p999_us", static_cast<double>(e2e.percentile(0.999)) * 1e-3);
-    ctx.metrics.metric("e2e_command_to_telemetry_max_us", static_cast<double>(e2e.max()) * 1e-3);
-    ctx.metrics.metric("e2e_command_to_telemetry_count", static_cast<double>(e2e.count()));
-  }
+  if (e2e.count() > 0) node::write_latency(ctx.metrics, "e2e_command_to_telemetry", e2e);
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
   ctx.metrics.counter("incomplete_ticks", static_cast<double>(waits_timed_out));
   return 0;

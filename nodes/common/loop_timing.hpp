@@ -57,6 +57,14 @@ class LatencyHistogram {
     }
     return max_;
   }
+  /// [[upper_edge_ns, count], ...] of the non-empty buckets, in order (for plots).
+  [[nodiscard]] nlohmann::json buckets_json() const {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t i = 0; i < kBuckets; ++i) {
+      if (buckets_[i] != 0) out.push_back({upper_edge(i), buckets_[i]});
+    }
+    return out;
+  }
   /// Bucket of `v` (exposed for tests).
   [[nodiscard]] static constexpr std::size_t index(uint64_t v) noexcept {
     if (v < (1u << kSubBits)) return static_cast<std::size_t>(v);
@@ -81,6 +89,16 @@ class LatencyHistogram {
   double sum_ = 0.0;
 };
 
+/// <name>_{p50,p99,p999,max}_us and <name>_count as metrics, and the histogram for plots.
+inline void write_latency(MetricsFile& m, const std::string& name, const LatencyHistogram& h) {
+  m.metric(name + "_p50_us", static_cast<double>(h.percentile(0.50)) * 1e-3);
+  m.metric(name + "_p99_us", static_cast<double>(h.percentile(0.99)) * 1e-3);
+  m.metric(name + "_p999_us", static_cast<double>(h.percentile(0.999)) * 1e-3);
+  m.metric(name + "_max_us", static_cast<double>(h.max()) * 1e-3);
+  m.metric(name + "_count", static_cast<double>(h.count()));
+  m.histogram(name, h.buckets_json(), h.count());
+}
+
 class LoopTimer {
  public:
   /// The loop woke at `woke_ns` from a sleep until `deadline_ns`; `late` = it was already past
@@ -101,17 +119,10 @@ class LoopTimer {
   [[nodiscard]] uint64_t overruns() const noexcept { return overruns_; }
 
   /// <name>_wake_{p50,p99,p999,max}_us, <name>_wake_count, the same for exec,
-  /// <name>_deadline_misses, <name>_overruns.
+  /// <name>_deadline_misses, <name>_overruns, and both histograms.
   void write(MetricsFile& m, const std::string& name) const {
-    auto put = [&](const std::string& what, const LatencyHistogram& h) {
-      m.metric(name + "_" + what + "_p50_us", static_cast<double>(h.percentile(0.50)) * 1e-3);
-      m.metric(name + "_" + what + "_p99_us", static_cast<double>(h.percentile(0.99)) * 1e-3);
-      m.metric(name + "_" + what + "_p999_us", static_cast<double>(h.percentile(0.999)) * 1e-3);
-      m.metric(name + "_" + what + "_max_us", static_cast<double>(h.max()) * 1e-3);
-      m.metric(name + "_" + what + "_count", static_cast<double>(h.count()));
-    };
-    put("wake", wake_);
-    put("exec", exec_);
+    write_latency(m, name + "_wake", wake_);
+    write_latency(m, name + "_exec", exec_);
     m.metric(name + "_deadline_misses", static_cast<double>(misses_));
     m.metric(name + "_overruns", static_cast<double>(overruns_));
   }

@@ -60,6 +60,11 @@ class MetricsFile {
  public:
   void metric(const std::string& key, double value) { metrics_[key] = value; }
   void counter(const std::string& key, double value) { counters_[key] = value; }
+  /// A latency histogram, for plots: "histograms": {key: {"unit": "ns", "count": N,
+  /// "buckets": [[upper_edge_ns, count], ...]}}, non-empty buckets only.
+  void histogram(const std::string& key, nlohmann::json buckets, uint64_t count) {
+    histograms_[key] = {{"unit", "ns"}, {"count", count}, {"buckets", std::move(buckets)}};
+  }
   /// Writes {"node":..., "type":..., "metrics":{...}, "counters":{...}} to OUT/nodes/NAME.json.
   /// Logs (does not throw) when the file cannot be written.
   void write(const NodeOptions& opts, const char* type) const;
@@ -67,6 +72,7 @@ class MetricsFile {
  private:
   nlohmann::json metrics_ = nlohmann::json::object();
   nlohmann::json counters_ = nlohmann::json::object();
+  nlohmann::json histograms_ = nlohmann::json::object();
 };
 
 /// Everything a node body needs, built by run_node before it calls the body.
