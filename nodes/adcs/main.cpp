@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "nodes/adcs/law_factory.hpp"
+#include "nodes/common/heap_watch.hpp"
 #include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
 
@@ -63,6 +64,7 @@ int run(node::NodeContext& ctx) {
   uint64_t commands = 0, invalid = 0, waits_timed_out = 0;
   int64_t wait_since = 0;
   std::string last_mode;
+  last_mode.reserve(64);  // mode names are short: no heap when the mode changes
 
   auto drain = [&] {
     msg::AttitudeSample a{};
@@ -185,8 +187,9 @@ int run(node::NodeContext& ctx) {
       for (std::size_t i = 0; i < n_joints; ++i) c.torque_Nm[i] = out.joint_torque_Nm[i];
       if (!gimbal_cmd.write(c)) ctx.health->count_error();
     }
-    ++commands;
+    if (++commands == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
   }
+  node::heap::unwatch_this_thread();
   ctx.metrics.counter("commands", static_cast<double>(commands));
   if (e2e.count() > 0) node::write_latency(ctx.metrics, "e2e_command_to_telemetry", e2e);
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));

@@ -18,6 +18,7 @@
 #include "bus/canopen/sync.hpp"
 #include "nodes/can_gateway/device_bridge.hpp"
 #include "nodes/can_gateway/master_link.hpp"
+#include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
 
 using namespace hil;
@@ -210,6 +211,7 @@ int run(node::NodeContext& ctx) {
               spdlog::warn("telemetry set {} of node {} answers no SYNC sent", n, b.node_id());
             }
             b.next_set();
+            if (n == 2) node::heap::watch_this_thread();  // this thread is warmed up too
           }
           break;
         }
@@ -472,7 +474,7 @@ int run(node::NodeContext& ctx) {
       for (const auto& f : b.encode_commands(cmd)) send(f);
     }
     send(canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u)));
-    ++sync_tx;
+    if (++sync_tx == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
     have_wc = have_tc = have_gc = false;
   };
   int64_t next_service = 0;
@@ -506,6 +508,7 @@ int run(node::NodeContext& ctx) {
       next_service = now + 5'000'000;
     }
   }
+  node::heap::unwatch_this_thread();
   stop_rx();
   if (can_closed) spdlog::error("CAN channel {} closed", can->name());
 

@@ -1,5 +1,7 @@
 #include "nodes/common/canopen_device.hpp"
 
+#include "nodes/common/heap_watch.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include "bus/canopen/eds.hpp"
@@ -101,7 +103,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
           }
           drain();
           if (after_sync) after_sync(tick);
-          ++tick;
+          if (++tick == 2) heap::watch_this_thread();  // warmed up: no heap from here on
         }
       } else if (node.on_frame(f, now) == canopen::RxResult::rejected) {
         ctx_.health->count_warning();
@@ -116,6 +118,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     node.on_tick(monotonic_ns());
     drain();
   }
+  heap::unwatch_this_thread();
   const auto& c = node.counters();
   const auto& p = node.pdo_counters();
   const auto& s = node.sdo_counters();

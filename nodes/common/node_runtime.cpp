@@ -13,6 +13,7 @@
 #include <map>
 #include <thread>
 
+#include "nodes/common/heap_watch.hpp"
 #include "nodes/common/yaml_reader.hpp"
 
 namespace hil::node {
@@ -143,6 +144,14 @@ int run_node(int argc, char** argv, config::NodeType type,
     spdlog::error("{}", e.what());
     if (ctx.health) ctx.health->publish(msg::NodeState::error, 0, e.what());
     rc = 1;
+  }
+  // The loop's heap use after warm-up (heap_watch.hpp): 0 is the requirement.
+  ctx.metrics.counter("loop_heap_allocations", static_cast<double>(heap::allocations()));
+  ctx.metrics.counter("loop_heap_allocations_dds", static_cast<double>(heap::dds_allocations()));
+  ctx.metrics.counter("loop_heap_watched_threads", static_cast<double>(heap::watched_threads()));
+  if (heap::allocations() > 0) {
+    spdlog::warn("{} heap allocations in the node's loop after warm-up", heap::allocations());
+    heap::print_first_allocation_stack();
   }
   if (ctx.health) {
     ctx.metrics.counter("errors", ctx.health->errors());

@@ -10,6 +10,7 @@
 #include <ctime>
 #include <set>
 
+#include "nodes/common/heap_watch.hpp"
 #include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
 #include "nodes/common/realtime.hpp"
@@ -235,6 +236,7 @@ int run(node::NodeContext& ctx) {
   for (uint64_t k = 0;; ++k) {
     const int64_t t_ns = static_cast<int64_t>(k) * sc.time.control_period_ns;
     const bool end = k == sc.ticks;
+    if (k == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
     t_now = make_truth(model, state, mws, k, t_ns);
     if (!clock.write({t_ns, k, end}) || !truth.write(t_now)) ctx.health->count_error();
     if (end || node::stop_requested()) break;
@@ -315,6 +317,7 @@ int run(node::NodeContext& ctx) {
     }
   }
 
+  node::heap::unwatch_this_thread();
   const double wall_s = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
   metrics.write(ctx.metrics, wall_s);
   if (tracking) tracking->write(ctx.metrics);

@@ -414,7 +414,7 @@ int run_scenario(const RunOptions& opts) {
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json nodes = nlohmann::json::array();
   int bad_exits = 0;
-  double rss_kB = 0.0, cpu_s = 0.0;
+  double rss_kB = 0.0, cpu_s = 0.0, heap_ours = 0.0, heap_dds = 0.0;
   for (const auto& st : finals) {
     nlohmann::json n{{"name", st.name}, {"type", types[st.name]}, {"pid", st.pid}};
     if (st.state == ChildState::exited) {
@@ -427,7 +427,11 @@ int run_scenario(const RunOptions& opts) {
     if (!(st.state == ChildState::exited && st.exit_code == 0)) ++bad_exits;
     const auto j = read_json(out / "nodes" / (st.name + ".json"));
     if (j.is_object()) {
-      if (j.contains("counters")) n["counters"] = j["counters"];
+      if (j.contains("counters")) {
+        n["counters"] = j["counters"];
+        heap_ours += j["counters"].value("loop_heap_allocations", 0.0);
+        heap_dds += j["counters"].value("loop_heap_allocations_dds", 0.0);
+      }
       if (j.contains("resources") && j["resources"].is_object()) {
         const auto& r = j["resources"];
         n["resources"] = r;
@@ -450,6 +454,10 @@ int run_scenario(const RunOptions& opts) {
   // coincide) and their CPU time.
   metrics["stack_max_rss_MB"] = rss_kB / 1024.0;
   metrics["stack_cpu_s"] = cpu_s;
+  // Heap allocations in the nodes' loops after warm-up (heap_watch.hpp): the testbed's own
+  // code, and Cyclone DDS's (it allocates the serialised copy of most samples it writes).
+  metrics["loop_heap_allocations"] = heap_ours;
+  metrics["loop_heap_allocations_dds"] = heap_dds;
 
   bool criteria_ok = false;
   nlohmann::json criteria = evaluate_criteria(sc, metrics, criteria_ok);

@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
 
 using namespace hil;
@@ -55,9 +56,11 @@ int run(node::NodeContext& ctx) {
         e.valid = true;
         if (!encoders->write(e)) ctx.health->count_error();
       }
-      ++samples;
+      // Warmed up after two samples: from here on the loop may not touch the heap.
+      if (++samples == 2) node::heap::watch_this_thread();
     }
   }
+  node::heap::unwatch_this_thread();
   ctx.metrics.counter("gyro_samples", static_cast<double>(samples));
   return 0;
 }

@@ -7,3 +7,8 @@ add_executable(test_loop_timing test_loop_timing.cpp)
 target_link_libraries(test_loop_timing PRIVATE hil::node_runtime hil::test_support hil::test_alloc_counter)
 hil_set_warnings(test_loop_timing)
 gtest_discover_tests(test_loop_timing PROPERTIES LABELS unit)
+
+add_executable(test_heap_watch test_heap_watch.cpp)
+target_link_libraries(test_heap_watch PRIVATE hil::node_runtime hil::test_support)
+hil_set_warnings(test_heap_watch)
+gtest_discover_tests(test_heap_watch PROPERTIES LABELS unit)
