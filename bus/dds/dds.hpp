@@ -167,8 +167,9 @@ struct WireCodec {
   static dds_return_t write(dds_entity_t writer, const Msg& m) noexcept;
   /// dds_take() of at most one sample into a stack wire sample. Returns the number of samples
   /// taken (0 or 1) or a negative retcode; `valid` tells whether it carried data (false for
-  /// dispose/unregister notifications); `out` is written only when it did.
-  static dds_return_t take(dds_entity_t reader, Msg& out, bool& valid) noexcept;
+  /// dispose/unregister notifications); `out` is written only when it did; `source_ns` is the
+  /// writer's source timestamp (dds_time(), CLOCK_REALTIME ns).
+  static dds_return_t take(dds_entity_t reader, Msg& out, bool& valid, int64_t& source_ns) noexcept;
 };
 
 namespace detail {
@@ -249,9 +250,11 @@ class Reader {
   [[nodiscard]] bool take(Msg& out) noexcept {
     for (;;) {
       bool valid = false;
-      if (WireCodec<Msg>::take(reader_.get(), out, valid) <= 0) return false;
+      int64_t source_ns = 0;
+      if (WireCodec<Msg>::take(reader_.get(), out, valid, source_ns) <= 0) return false;
       if (valid) {
         ++taken_;
+        last_hop_ns_ = dds_time() - source_ns;
         return true;
       }
     }
@@ -273,6 +276,10 @@ class Reader {
     return detail::wait_matched(reader_.get(), false, n, timeout);
   }
   uint64_t taken() const noexcept { return taken_; }
+  /// The DDS hop of the sample take() returned last: from the writer's write (its source
+  /// timestamp) to this take [ns]. Includes the wait until the reading thread got to it.
+  /// Both ends use CLOCK_REALTIME: across hosts it is only as good as their clock sync.
+  int64_t last_hop_ns() const noexcept { return last_hop_ns_; }
   /// Samples DDS reported lost or rejected on this reader (sample-lost + sample-rejected).
   uint64_t lost() const noexcept { return detail::lost_samples(reader_.get()); }
   dds_entity_t handle() const noexcept { return reader_.get(); }
@@ -281,6 +288,7 @@ class Reader {
   Entity topic_;  // deleted after the reader (reverse declaration order)
   Entity reader_;
   uint64_t taken_ = 0;
+  int64_t last_hop_ns_ = 0;
 };
 
 /// A guard condition: a flag another thread (or a signal-safe path) raises to wake a WaitSet.

@@ -188,6 +188,24 @@ struct DeviceHealth {
   bool operator==(const DeviceHealth&) const = default;
 };
 
+/// What a TimingStats figure measures.
+enum class TimingKind : uint8_t { loop_wake = 0, loop_exec = 1, dds_hop = 2, can_hop = 3, end_to_end = 4, loop_period = 5 };
+inline constexpr std::size_t kPathLen = 48;
+
+/// Live timing of one measured path of one node (keyed by node and path), cumulative since
+/// the node started; latest value per key.
+struct TimingStats {
+  std::array<char, kNameLen> node{};  ///< key: node instance name
+  std::array<char, kPathLen> path{};  ///< key: what was measured, e.g. "dds_hop_WheelEffect"
+  int64_t t_ns = 0;                   ///< [ns] sim time of the report
+  TimingKind kind = TimingKind::loop_wake;
+  uint64_t count = 0;
+  double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0;  ///< [us]
+  uint64_t deadline_misses = 0;  ///< periodic loops only
+  uint64_t overruns = 0;         ///< periodic loops only
+  bool operator==(const TimingStats&) const = default;
+};
+
 /// Node life-cycle state published on the health topic.
 enum class NodeState : uint8_t { unconfigured = 0, inactive = 1, active = 2, finalized = 3, error = 4 };
 

@@ -301,6 +301,35 @@ void from_wire(const hil_msgs_DeviceHealth& w, msg::DeviceHealth& m) {
   copy_text(w.message, sizeof w.message, m.message.data(), m.message.size());
 }
 
+void to_wire(const msg::TimingStats& m, hil_msgs_TimingStats& w) {
+  copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
+  copy_text(m.path.data(), m.path.size(), w.path, sizeof w.path);
+  w.t_ns = m.t_ns;
+  const auto k = static_cast<uint8_t>(m.kind);
+  w.kind = k <= 5 ? static_cast<hil_msgs_TimingKind>(k) : hil_msgs_TIMING_LOOP_WAKE;
+  w.count = m.count;
+  w.p50_us = m.p50_us;
+  w.p99_us = m.p99_us;
+  w.p999_us = m.p999_us;
+  w.max_us = m.max_us;
+  w.deadline_misses = m.deadline_misses;
+  w.overruns = m.overruns;
+}
+void from_wire(const hil_msgs_TimingStats& w, msg::TimingStats& m) {
+  copy_text(w.node, sizeof w.node, m.node.data(), m.node.size());
+  copy_text(w.path, sizeof w.path, m.path.data(), m.path.size());
+  m.t_ns = w.t_ns;
+  const auto k = static_cast<unsigned>(w.kind);
+  m.kind = k <= 5 ? static_cast<msg::TimingKind>(k) : msg::TimingKind::loop_wake;
+  m.count = w.count;
+  m.p50_us = w.p50_us;
+  m.p99_us = w.p99_us;
+  m.p999_us = w.p999_us;
+  m.max_us = w.max_us;
+  m.deadline_misses = w.deadline_misses;
+  m.overruns = w.overruns;
+}
+
 void to_wire(const msg::NodeHealth& m, hil_msgs_NodeHealth& w) {
   copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
   w.t_ns = m.t_ns;
@@ -347,12 +376,13 @@ dds_return_t WireCodec<Msg>::write(dds_entity_t writer, const Msg& m) noexcept {
 }
 
 template <class Msg>
-dds_return_t WireCodec<Msg>::take(dds_entity_t reader, Msg& out, bool& valid) noexcept {
+dds_return_t WireCodec<Msg>::take(dds_entity_t reader, Msg& out, bool& valid, int64_t& source_ns) noexcept {
   typename Wire<Msg>::type w{};
   void* samples[1] = {&w};  // caller-provided buffer: Cyclone deserialises into it, no loan
   dds_sample_info_t info{};
   const dds_return_t n = dds_take(reader, samples, &info, 1, 1);
   valid = n > 0 && info.valid_data;
+  source_ns = info.source_timestamp;
   if (valid) from_wire(w, out);
   return n;
 }

@@ -27,6 +27,7 @@
 /// | GimbalEffect   | msg::GimbalEffect   | joint | stream()        |
 /// | GimbalTelemetry| msg::GimbalTelemetry| joint | stream()        |
 /// | DeviceHealth   | msg::DeviceHealth   | device| state()         |
+/// | TimingStats    | msg::TimingStats    | node, path | state()    |
 ///
 /// Conversion to the wire (topics.cpp): every field is copied; wheel arrays are copied whole
 /// (all kMaxWheels entries, whatever the count); text is truncated to its bound with a NUL
@@ -55,6 +56,7 @@ namespace hil::dds {
   X(GimbalEffect, stream)                 \
   X(GimbalTelemetry, stream)              \
   X(DeviceHealth, state)                  \
+  X(TimingStats, state)                   \
   X(NodeHealth, state)
 
 #define HIL_DDS_TOPIC_TRAITS(T, QOS)                                       \

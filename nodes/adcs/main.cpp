@@ -8,6 +8,7 @@
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/timing_report.hpp"
 
 using namespace hil;
 
@@ -36,7 +37,8 @@ int run(node::NodeContext& ctx) {
   std::array<int64_t, kE2eSlots> sent_tick{};
   std::array<int64_t, kE2eSlots> sent_ns{};
   sent_tick.fill(-1);
-  node::LatencyHistogram e2e;
+  node::LatencyHistogram e2e, gyro_hop, wheel_tm_hop, law_exec;
+  node::TimingReport timing(*ctx.participant, ctx.opts.name);
   dds::Writer<msg::WheelCommand> wheel_cmd(*ctx.participant);
   dds::Writer<msg::ThrusterCommand> jet_cmd(*ctx.participant);
   dds::Writer<msg::GimbalCommand> gimbal_cmd(*ctx.participant);
@@ -45,6 +47,13 @@ int run(node::NodeContext& ctx) {
   ws.attach(attitude);
   ws.attach(encoders);
   ws.attach(wheel_tm);
+  timing.add("dds_hop_GyroSample", msg::TimingKind::dds_hop, gyro_hop);
+  if (!reporting.empty()) {
+    timing.add("dds_hop_WheelTelemetry", msg::TimingKind::dds_hop, wheel_tm_hop);
+    timing.add("e2e_command_to_telemetry", msg::TimingKind::end_to_end, e2e);
+  }
+  timing.add("law_exec", msg::TimingKind::loop_exec, law_exec);
+  int64_t last_t_ns = 0;
   ctx.health->publish(msg::NodeState::active, 0, "law " + ctx.entry->adcs.law);
   spdlog::info("flight software active: law {}, {} wheels, {} thrusters, {} joints",
                ctx.entry->adcs.law, n_wheels, n_jets, n_joints);
@@ -79,6 +88,7 @@ int run(node::NodeContext& ctx) {
     }
     msg::WheelTelemetry w{};
     while (wheel_tm.take(w)) {
+      wheel_tm_hop.add(wheel_tm.last_hop_ns());
       // End to end: this command's tick sent -> gateway -> CAN -> device applies it at SYNC ->
       // TPDO -> gateway -> telemetry of that tick back here (first wheel to report it).
       const std::size_t slot = static_cast<std::size_t>(w.tick % kE2eSlots);
@@ -94,6 +104,7 @@ int run(node::NodeContext& ctx) {
     }
     msg::GyroSample g{};
     while (gyro.take(g)) {
+      gyro_hop.add(gyro.last_hop_ns());
       if (pending && lockstep) {
         spdlog::error("gyro sample of tick {} arrived before tick {} was served", g.tick, pending->tick);
         ctx.health->count_error();
@@ -155,7 +166,11 @@ int run(node::NodeContext& ctx) {
     pending.reset();
 
     adcs::AdcsOutput out{};
+    const int64_t law_t0 = node::monotonic_ns();
     law->step(in, out);
+    law_exec.add(node::monotonic_ns() - law_t0);
+    last_t_ns = in.t_ns;
+    timing.poll(in.t_ns);
     if (const std::string_view m = law->mode(); m != last_mode) {
       spdlog::info("t = {:.1f} s: mode {}", static_cast<double>(in.t_ns) * 1e-9, m);
       last_mode = m;
@@ -190,7 +205,10 @@ int run(node::NodeContext& ctx) {
     if (++commands == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
   }
   node::heap::unwatch_this_thread();
+  timing.publish(last_t_ns);
+  timing.write(ctx.metrics);
   ctx.metrics.counter("commands", static_cast<double>(commands));
+  // The end-to-end figures also as scenario metrics, for criteria and `hil bench`.
   if (e2e.count() > 0) node::write_latency(ctx.metrics, "e2e_command_to_telemetry", e2e);
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
   ctx.metrics.counter("incomplete_ticks", static_cast<double>(waits_timed_out));

@@ -20,6 +20,7 @@
 #include "nodes/can_gateway/master_link.hpp"
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/timing_report.hpp"
 
 using namespace hil;
 using config::DeviceKind;
@@ -116,6 +117,17 @@ int run(node::NodeContext& ctx) {
   // n-th of them. Sized for the whole run at start.
   std::vector<std::pair<uint64_t, int64_t>> sync_ticks;
   sync_ticks.reserve(ctx.scenario.ticks + 16);
+  // When each SYNC went out [monotonic ns], for the CAN hop: SYNC sent -> the device's
+  // telemetry set for it complete here (through the bus, the device, and back).
+  std::vector<int64_t> sync_sent_ns;
+  sync_sent_ns.reserve(ctx.scenario.ticks + 16);
+  // Live timing (guarded by tel_mutex: the CAN hops are measured on the receive thread).
+  std::vector<node::LatencyHistogram> can_hop(bridges.size());
+  node::LatencyHistogram wheel_cmd_hop, jet_cmd_hop, gimbal_cmd_hop;
+  node::TimingReport timing(*ctx.participant, ctx.opts.name);
+  for (std::size_t i = 0; i < bridges.size(); ++i) {
+    timing.add("can_sync_to_telemetry_" + bridges[i].device().name(), msg::TimingKind::can_hop, can_hop[i]);
+  }
   uint64_t unattributed = 0;
 
   auto publish_telemetry = [&](can_gateway::DeviceBridge& b, uint64_t tick, int64_t t_ns) {
@@ -205,6 +217,9 @@ int run(node::NodeContext& ctx) {
           } else if (b.tick_complete()) {
             // The n-th complete set answers the n-th SYNC sent.
             const uint64_t n = b.sets();
+            if (n < sync_sent_ns.size()) {
+              can_hop[static_cast<std::size_t>(&b - bridges.data())].add(node::monotonic_ns() - sync_sent_ns[n]);
+            }
             if (n < sync_ticks.size()) {
               publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second);
             } else if (unattributed++ < 10) {
@@ -420,6 +435,9 @@ int run(node::NodeContext& ctx) {
     have_valves |= d.kind == DeviceKind::thruster_valve;
     have_gimbals |= d.kind == DeviceKind::gimbal_motor;
   }
+  if (have_wheels) timing.add("dds_hop_WheelCommand", msg::TimingKind::dds_hop, wheel_cmd_hop);
+  if (have_valves) timing.add("dds_hop_ThrusterCommand", msg::TimingKind::dds_hop, jet_cmd_hop);
+  if (have_gimbals) timing.add("dds_hop_GimbalCommand", msg::TimingKind::dds_hop, gimbal_cmd_hop);
   uint64_t tx_errors = 0, frames_tx = 0;
   auto send = [&](const can_frame& f) {
     if (can->send(f) == can::Status::ok) {
@@ -473,6 +491,10 @@ int run(node::NodeContext& ctx) {
       }
       for (const auto& f : b.encode_commands(cmd)) send(f);
     }
+    {
+      std::lock_guard lock(tel_mutex);
+      sync_sent_ns.push_back(node::monotonic_ns());
+    }
     send(canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u)));
     if (++sync_tx == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
     have_wc = have_tc = have_gc = false;
@@ -483,14 +505,17 @@ int run(node::NodeContext& ctx) {
     for (;;) {
       bool progressed = false;
       if (!have_wc && commands.take(wc)) {
+        wheel_cmd_hop.add(commands.last_hop_ns());
         ++samples_in;
         have_wc = progressed = true;
       }
       if (!have_tc && thruster_commands.take(tc)) {
+        jet_cmd_hop.add(thruster_commands.last_hop_ns());
         ++samples_in;
         have_tc = progressed = true;
       }
       if (!have_gc && gimbal_commands.take(gc)) {
+        gimbal_cmd_hop.add(gimbal_commands.last_hop_ns());
         ++samples_in;
         have_gc = progressed = true;
       }
@@ -506,10 +531,14 @@ int run(node::NodeContext& ctx) {
       handle_events(false);
       publish_health();
       next_service = now + 5'000'000;
+      std::lock_guard lock(tel_mutex);
+      timing.poll(last_t_ns);
     }
   }
   node::heap::unwatch_this_thread();
   stop_rx();
+  timing.publish(last_t_ns);
+  timing.write(ctx.metrics);
   if (can_closed) spdlog::error("CAN channel {} closed", can->name());
 
   uint64_t saturated = 0, incomplete = 0;

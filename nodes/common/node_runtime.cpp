@@ -85,6 +85,7 @@ void MetricsFile::write(const NodeOptions& opts, const char* type) const {
   nlohmann::json j{{"node", opts.name}, {"type", type}, {"metrics", metrics_}, {"counters", counters_},
                    {"resources", resources}};
   if (!histograms_.empty()) j["histograms"] = histograms_;
+  if (!timing_.empty()) j["timing"] = timing_;
   out << j.dump(2) << "\n";
   if (!out) spdlog::error("cannot write metrics file {}", file.string());
 }

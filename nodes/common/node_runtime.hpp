@@ -62,6 +62,8 @@ class MetricsFile {
   void counter(const std::string& key, double value) { counters_[key] = value; }
   /// A latency histogram, for plots: "histograms": {key: {"unit": "ns", "count": N,
   /// "buckets": [[upper_edge_ns, count], ...]}}, non-empty buckets only.
+  /// One timed path's summary: "timing": {key: {...}} (see timing_report.hpp).
+  void timing(const std::string& key, nlohmann::json stats) { timing_[key] = std::move(stats); }
   void histogram(const std::string& key, nlohmann::json buckets, uint64_t count) {
     histograms_[key] = {{"unit", "ns"}, {"count", count}, {"buckets", std::move(buckets)}};
   }
@@ -73,6 +75,7 @@ class MetricsFile {
   nlohmann::json metrics_ = nlohmann::json::object();
   nlohmann::json counters_ = nlohmann::json::object();
   nlohmann::json histograms_ = nlohmann::json::object();
+  nlohmann::json timing_ = nlohmann::json::object();
 };
 
 /// Everything a node body needs, built by run_node before it calls the body.

@@ -14,6 +14,7 @@
 #include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
 #include "nodes/common/realtime.hpp"
+#include "nodes/common/timing_report.hpp"
 #include "nodes/dynamics/effect_inputs.hpp"
 #include "nodes/dynamics/multibody/multibody.hpp"
 #include "nodes/dynamics/run_metrics.hpp"
@@ -207,6 +208,16 @@ int run(node::NodeContext& ctx) {
   observe_tracking(0.0);
   uint64_t late_ticks = 0;
   node::LoopTimer loop;
+  // Live timing: the clock master's loop (real time), the wall time per tick (lockstep: how
+  // long the whole stack took for one tick), and the DDS hop of each effect coming back.
+  node::LatencyHistogram tick_period, wheel_hop, jet_hop, gimbal_hop;
+  node::TimingReport timing(*ctx.participant, ctx.opts.name);
+  if (lockstep) timing.add("tick_period", msg::TimingKind::loop_period, tick_period);
+  else timing.add_loop("tick", loop);
+  if (!driven_wheels.empty()) timing.add("dds_hop_WheelEffect", msg::TimingKind::dds_hop, wheel_hop);
+  if (!driven_thrusters.empty()) timing.add("dds_hop_ThrusterEffect", msg::TimingKind::dds_hop, jet_hop);
+  if (!driven_joints.empty()) timing.add("dds_hop_GimbalEffect", msg::TimingKind::dds_hop, gimbal_hop);
+  int64_t last_tick_ns = 0;
   if (!lockstep) {
     const auto rt = node::apply_realtime({sc.time.rt_lock_memory, sc.time.rt_priority, sc.time.rt_cpu});
     spdlog::info("real time: {}", rt.summary);
@@ -220,14 +231,17 @@ int run(node::NodeContext& ctx) {
   auto take_effects = [&](uint64_t tick) {
     msg::WheelEffect w{};
     while (wheel_effects.take(w)) {
+      wheel_hop.add(wheel_effects.last_hop_ns());
       if (!wheels.offer(w.wheel, w.tick, w, lockstep, tick)) ctx.health->count_warning();
     }
     msg::ThrusterEffect j{};
     while (jet_effects.take(j)) {
+      jet_hop.add(jet_effects.last_hop_ns());
       if (!jets.offer(j.thruster, j.tick, j, lockstep, tick)) ctx.health->count_warning();
     }
     msg::GimbalEffect g{};
     while (gimbal_effects.take(g)) {
+      gimbal_hop.add(gimbal_effects.last_hop_ns());
       if (!gimbals.offer(g.joint, g.tick, g, lockstep, tick)) ctx.health->count_warning();
     }
   };
@@ -237,6 +251,12 @@ int run(node::NodeContext& ctx) {
     const int64_t t_ns = static_cast<int64_t>(k) * sc.time.control_period_ns;
     const bool end = k == sc.ticks;
     if (k == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
+    if (lockstep) {
+      const int64_t now = node::monotonic_ns();
+      if (k > 0) tick_period.add(now - last_tick_ns);
+      last_tick_ns = now;
+    }
+    timing.poll(t_ns);
     t_now = make_truth(model, state, mws, k, t_ns);
     if (!clock.write({t_ns, k, end}) || !truth.write(t_now)) ctx.health->count_error();
     if (end || node::stop_requested()) break;
@@ -318,6 +338,8 @@ int run(node::NodeContext& ctx) {
   }
 
   node::heap::unwatch_this_thread();
+  timing.publish(static_cast<int64_t>(sc.ticks) * sc.time.control_period_ns);
+  timing.write(ctx.metrics);
   const double wall_s = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
   metrics.write(ctx.metrics, wall_s);
   if (tracking) tracking->write(ctx.metrics);

@@ -415,6 +415,8 @@ int run_scenario(const RunOptions& opts) {
   nlohmann::json nodes = nlohmann::json::array();
   int bad_exits = 0;
   double rss_kB = 0.0, cpu_s = 0.0, heap_ours = 0.0, heap_dds = 0.0;
+  // Every node's timed paths (loops, DDS and CAN hops, end to end): p50/p99/p99.9/max/count.
+  nlohmann::json timing = nlohmann::json::object();
   for (const auto& st : finals) {
     nlohmann::json n{{"name", st.name}, {"type", types[st.name]}, {"pid", st.pid}};
     if (st.state == ChildState::exited) {
@@ -432,6 +434,7 @@ int run_scenario(const RunOptions& opts) {
         heap_ours += j["counters"].value("loop_heap_allocations", 0.0);
         heap_dds += j["counters"].value("loop_heap_allocations_dds", 0.0);
       }
+      if (j.contains("timing") && j["timing"].is_object()) timing[st.name] = j["timing"];
       if (j.contains("resources") && j["resources"].is_object()) {
         const auto& r = j["resources"];
         n["resources"] = r;
@@ -473,6 +476,7 @@ int run_scenario(const RunOptions& opts) {
                          {"criteria", criteria},
                          {"metrics", metrics},
                          {"nodes", nodes},
+                         {"timing", timing},
                          {"can", can_spec},
                          {"can_redundant", redundant_spec.empty() ? nlohmann::json(nullptr) : nlohmann::json(redundant_spec)},
                          {"dds_domain", opts.domain},

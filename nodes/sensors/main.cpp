@@ -7,6 +7,7 @@
 
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/timing_report.hpp"
 
 using namespace hil;
 
@@ -28,11 +29,16 @@ int run(node::NodeContext& ctx) {
   spdlog::info("sensors active: gyro noise {} rad/s (seed {}), star tracker, {} encoders",
                p.gyro_noise_rad_s, p.seed, joints);
 
+  node::LatencyHistogram truth_hop;
+  node::TimingReport timing(*ctx.participant, ctx.opts.name);
+  timing.add("dds_hop_TruthState", msg::TimingKind::dds_hop, truth_hop);
+
   uint64_t samples = 0;
   msg::TruthState t{};
   while (!node::stop_requested()) {
     (void)ws.wait(std::chrono::milliseconds(100));
     while (truth.take(t)) {
+      truth_hop.add(truth.last_hop_ns());
       msg::GyroSample g{};
       g.t_ns = t.t_ns;
       g.tick = t.tick;
@@ -59,8 +65,11 @@ int run(node::NodeContext& ctx) {
       // Warmed up after two samples: from here on the loop may not touch the heap.
       if (++samples == 2) node::heap::watch_this_thread();
     }
+    timing.poll(t.t_ns);
   }
   node::heap::unwatch_this_thread();
+  timing.publish(t.t_ns);
+  timing.write(ctx.metrics);
   ctx.metrics.counter("gyro_samples", static_cast<double>(samples));
   return 0;
 }
