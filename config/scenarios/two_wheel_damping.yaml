@@ -39,3 +39,4 @@ criteria:
   - {name: dds_traffic, metric: dds_samples, op: ">", limit: 0}
   - {name: five_nodes_alive, metric: nodes_alive_max, op: ">=", limit: 5}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
+  - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}

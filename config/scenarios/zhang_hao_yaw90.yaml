@@ -36,3 +36,4 @@ criteria:
   - {name: rate_within_0.1deg_s, metric: final_rate_deg_s, op: "<", limit: 0.1}
   - {name: settled, metric: settle_time_s, op: "<", limit: 700}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
+  - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}

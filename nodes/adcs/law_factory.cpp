@@ -153,7 +153,7 @@ class GouLiLaw final : public ControlLaw {
            gou_li::CommandGenerator command, std::array<int, 4> joint_of_dof,
            Eigen::MatrixXd wheel_allocation, double period_s)
       : law_(model, cfg), command_(std::move(command)), joint_of_dof_(joint_of_dof),
-        allocation_(std::move(wheel_allocation)), period_s_(period_s) {}
+        allocation_(std::move(wheel_allocation)), tau_w_(allocation_.rows()), period_s_(period_s) {}
   [[nodiscard]] LawNeeds needs() const noexcept override { return {true, false, true}; }
   void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
     if (!in.omega_valid || !in.q_valid || !in.joints_valid) return;
@@ -174,8 +174,8 @@ class GouLiLaw final : public ControlLaw {
       ++bad_;
       return;
     }
-    const Eigen::VectorXd tau_w = allocation_ * o.torque_body_B_Nm();
-    for (Eigen::Index i = 0; i < tau_w.size(); ++i) out.wheel_torque_Nm[static_cast<std::size_t>(i)] = tau_w[i];
+    tau_w_.noalias() = allocation_ * o.torque_body_B_Nm();  // sized at set-up: no heap here
+    for (Eigen::Index i = 0; i < tau_w_.size(); ++i) out.wheel_torque_Nm[static_cast<std::size_t>(i)] = tau_w_[i];
     const Eigen::Vector4d g = o.gimbal_torque_Nm();
     for (std::size_t d = 0; d < 4; ++d) out.joint_torque_Nm[static_cast<std::size_t>(joint_of_dof_[d])] = g[static_cast<Eigen::Index>(d)];
   }
@@ -187,6 +187,7 @@ class GouLiLaw final : public ControlLaw {
   gou_li::CommandGenerator command_;
   std::array<int, 4> joint_of_dof_;
   Eigen::MatrixXd allocation_;
+  Eigen::VectorXd tau_w_;  ///< wheel torques of the tick, one per wheel
   double period_s_;
   uint64_t bad_ = 0;
 };
