@@ -522,6 +522,14 @@ int run_scenario(const RunOptions& opts) {
                   k.c_str(), v.get<double>());
     }
   }
+  // Where the time went, per node and path (summary.json "timing" has p99.9 and the kinds).
+  if (!timing.empty()) std::printf("  timing [us]            %-34s %9s %9s %9s %8s\n", "path", "p50", "p99", "max", "count");
+  for (const auto& [node, paths] : timing.items()) {
+    for (const auto& [path, t] : paths.items()) {
+      std::printf("    %-20s %-34s %9.1f %9.1f %9.1f %8.0f\n", node.c_str(), path.c_str(), t.value("p50_us", 0.0),
+                  t.value("p99_us", 0.0), t.value("max_us", 0.0), t.value("count", 0.0));
+    }
+  }
   std::printf("  summary: %s\n", (out / "summary.json").c_str());
   if (interrupted) return kExitInterrupted;
   return passed ? kExitPassed : kExitFailed;
