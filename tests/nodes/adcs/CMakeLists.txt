@@ -4,3 +4,24 @@ hil_set_warnings(test_damping_law)
 gtest_discover_tests(test_damping_law PROPERTIES LABELS unit)
 add_subdirectory(zhang_hao)
 add_subdirectory(gou_li)
+
+# Every shipped law steps without the heap. The laws and the config loader are compiled into
+# this executable with EIGEN_RUNTIME_NO_MALLOC and without NDEBUG (Eigen's check is an
+# eigen_assert), so every translation unit sees the same checked Eigen.
+file(GLOB hil_zh_sources ${HIL_SOURCE_DIR}/nodes/adcs/zhang_hao/*.cpp)
+file(GLOB hil_gl_sources ${HIL_SOURCE_DIR}/nodes/adcs/gou_li/*.cpp)
+add_executable(test_laws_no_alloc test_laws_no_alloc.cpp
+  ${HIL_SOURCE_DIR}/nodes/adcs/law_factory.cpp
+  ${HIL_SOURCE_DIR}/nodes/adcs/damping_law.cpp
+  ${hil_zh_sources} ${hil_gl_sources}
+  ${HIL_SOURCE_DIR}/nodes/common/scenario.cpp
+  ${HIL_SOURCE_DIR}/nodes/common/spacecraft.cpp
+  ${HIL_SOURCE_DIR}/nodes/common/device_profile.cpp
+  ${HIL_SOURCE_DIR}/nodes/common/yaml_reader.cpp)
+target_compile_definitions(test_laws_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  HIL_SOURCE_CONFIG_DIR="${HIL_SOURCE_DIR}/config")
+target_compile_options(test_laws_no_alloc PRIVATE -UNDEBUG)
+target_link_libraries(test_laws_no_alloc PRIVATE Eigen3::Eigen yaml-cpp hil::bus_canopen hil::test_support
+  hil::test_alloc_counter)
+hil_set_warnings(test_laws_no_alloc)
+gtest_discover_tests(test_laws_no_alloc PROPERTIES LABELS unit)
