@@ -1,11 +1,18 @@
 #pragma once
 /// @file bench.hpp
-/// `hil bench --out DIR`: in one run, on one machine, the floor (cyclictest at the loop period,
-/// ddsperf ping-pong, a raw CAN frame round trip on the run's CAN backend) and the testbed
-/// (zhang_hao_damping in lockstep at 1 kHz physics / 100 Hz control; the skeleton in real time
-/// at 1 kHz physics with 100 Hz and 1 kHz control), side by side. Writes DIR/bench.json: every
-/// figure with the raw p50 / p99 / p99.9 / max it came from, and the ratios that are the result.
-/// A tool that is missing (cyclictest: rt-tests) leaves its figures null with the reason.
+/// `hil bench --out DIR`: in one run, on one machine, side by side:
+///  - the floor: cyclictest at the loop period (1 ms, SCHED_FIFO 80); ddsperf ping-pong between
+///    two processes (the denominator of the end-to-end figure), the same paced at one ping every
+///    10 ms, and in one process (-L) for reference; a raw CAN frame round trip on the CAN backend;
+///  - the testbed: zhang_hao_damping in lockstep at 1 kHz physics / 100 Hz control, and the
+///    skeleton (two_wheel_damping) in real time at 1 kHz physics with 100 Hz and 1 kHz control.
+/// Writes DIR/bench.json: every figure (a ratio against the floor measured in the same run) with
+/// its target, its formula and the raw p50 / p99 / p99.9 / max it came from; the floor's and the
+/// runs' numbers; "plots": the histogram PNGs (wake-up latency against cyclictest's, tick
+/// execution times, end-to-end latency against ddsperf), made with gnuplot from .dat files and
+/// DIR/plots.gp. The tools' own output stays in DIR/floor, the runs in DIR/<run>.
+/// A tool that is missing (cyclictest: rt-tests, ddsperf, gnuplot) leaves its figures null, or
+/// "plots" {"error": ...}, with the reason.
 
 #include <filesystem>
 #include <string>
@@ -17,7 +24,7 @@ struct BenchOptions {
   double duration_s = 10.0;      ///< [s] wall time of each floor measurement and real-time run
   double lockstep_sim_s = 200.0; ///< [s] simulated time of the lockstep run
   std::string can = "auto";      ///< CAN backend for the round trip and the runs
-  unsigned domain = 0;           ///< DDS domain of the runs (one after the other)
+  unsigned domain = 0;           ///< DDS domain of ddsperf and the runs (one after the other)
   std::filesystem::path bin_dir; ///< where hil and the nodes are; empty = beside this executable
 };
 

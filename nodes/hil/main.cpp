@@ -60,19 +60,26 @@ int main(int argc, char** argv) {
 
   hil::launcher::BenchOptions bench;
   auto* cmd_bench = app.add_subcommand(
-      "bench", "Timing benchmark: the machine's floor (cyclictest, ddsperf, a raw CAN round trip) and "
-               "the testbed (lockstep and real-time runs) in one run; writes OUT/bench.json with "
-               "every figure, its raw percentiles and the ratios that are the result. Exit 0, 1 when "
-               "a testbed run failed, 2 for bad input.");
+      "bench", "Timing benchmark, in one run on this machine. Floor: cyclictest at 1 ms (SCHED_FIFO 80), "
+               "ddsperf ping-pong between two processes (also paced at 100 Hz, and in one process for "
+               "reference), a raw CAN frame round trip on the CAN backend. Testbed: zhang_hao_damping "
+               "in lockstep (1 kHz physics, 100 Hz control) for --lockstep-sim simulated seconds, and "
+               "two_wheel_damping in real time (1 kHz physics; 100 Hz and 1 kHz control) for "
+               "--duration seconds each. Writes OUT/bench.json (each figure as a ratio against the "
+               "floor, with its target and the raw p50/p99/p99.9/max it came from) and, with gnuplot, "
+               "histogram PNGs (wake-up vs cyclictest, tick execution, end-to-end latency). Takes about "
+               "7 x --duration plus the lockstep run. Exit 0, 1 when a testbed run failed, 2 for bad input.");
   cmd_bench->add_option("--out", bench.out, "Output directory")->required();
-  cmd_bench->add_option("--duration", bench.duration_s, "Wall seconds of each floor measurement and real-time run")
+  cmd_bench->add_option("--duration", bench.duration_s,
+                        "Wall seconds of each floor measurement (ddsperf: at least 3, the CAN round trip: at "
+                        "most 5) and of each real-time run")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
   cmd_bench->add_option("--lockstep-sim", bench.lockstep_sim_s, "Simulated seconds of the lockstep run")
       ->check(CLI::Range(1.0, 100000.0))
       ->capture_default_str();
   cmd_bench->add_option("--can", bench.can, "CAN backend: auto | socketcan:IFACE | sim:NAME")->capture_default_str();
-  cmd_bench->add_option("--domain", bench.domain, "DDS domain id of the runs (0-232)")
+  cmd_bench->add_option("--domain", bench.domain, "DDS domain id of ddsperf and the runs (0-232)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
 

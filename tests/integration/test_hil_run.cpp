@@ -1,6 +1,8 @@
 // `hil run` end to end: real processes on a real Cyclone DDS domain and a real CAN bus (the
 // userspace bus on kernels without CAN). Checks summary.json, failure handling and bad input.
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <set>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -143,6 +145,123 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
   std::size_t lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 1u + 301u);
+}
+
+// No heap allocation in any node's loop after warm-up, in lockstep and in real time: each node
+// process counts every malloc-family call its loop threads make (heap_watch.hpp). Cyclone
+// DDS's own allocations (a serialised copy per sample written) are counted apart and reported.
+TEST(HilRun, NodeLoopsDoNotTouchTheHeapAfterWarmUp) {
+  for (const auto& [file, offset] : {std::pair{kShort, 20}, std::pair{kRealtime, 21}}) {
+    TempDir dir;
+    const auto out = dir.path() / "run";
+    auto p = spawn_hil({"run", file, "--out", out.string(), "--domain", std::to_string(domain_for(offset)),
+                        "--no-plots", "--no-progress"},
+                       dir.path() / "hil.txt");
+    ASSERT_EQ(wait_exit(p.pid, std::chrono::seconds(240)), 0) << slurp(dir.path() / "hil.txt");
+    const json s = read_summary(out);
+    int watched = 0;
+    for (const auto& n : s["nodes"]) {
+      if (!n.contains("counters") || !n["counters"].contains("loop_heap_allocations")) continue;
+      ++watched;
+      EXPECT_EQ(n["counters"]["loop_heap_allocations"].get<double>(), 0)
+          << file << ": node " << n["name"] << " allocated in its loop; its log has the call stack:\n"
+          << slurp(out / "logs" / (n["name"].get<std::string>() + ".log"));
+      EXPECT_GE(n["counters"]["loop_heap_watched_threads"].get<double>(), 1) << n.dump();
+    }
+    EXPECT_EQ(watched, 6) << file << ": every scenario node reports its loop's heap use";
+    EXPECT_EQ(s["metrics"]["loop_heap_allocations"].get<double>(), 0) << file;
+    EXPECT_GT(s["metrics"]["loop_heap_allocations_dds"].get<double>(), 0) << file;
+  }
+}
+
+// Timing, live and in the summary: every node publishes its timed paths on TimingStats about
+// once a second while the run goes; summary.json has p50/p99/p99.9/max/count per node and path.
+TEST(HilRun, TimingIsPublishedLiveAndSummarisedPerLoopAndLink) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  const uint32_t domain = domain_for(22);
+  hil::dds::Participant participant(domain);
+  hil::dds::Reader<hil::msg::TimingStats> reader(participant);
+  auto p = spawn_hil({"run", kRealtime, "--out", out.string(), "--domain", std::to_string(domain), "--no-plots",
+                      "--no-progress"},
+                     dir.path() / "hil.txt");
+  // (node, path) -> the counts seen while the run went.
+  std::map<std::pair<std::string, std::string>, std::set<uint64_t>> live;
+  int rc = -1;
+  for (int i = 0; i < 3000 && rc < 0; ++i) {
+    hil::msg::TimingStats t{};
+    while (reader.take(t)) {
+      live[{t.node.data(), t.path.data()}].insert(t.count);
+      EXPECT_LE(t.p50_us, t.p99_us);
+      EXPECT_LE(t.p99_us, t.p999_us);
+      EXPECT_LE(t.p999_us, t.max_us);
+    }
+    int st = 0;
+    if (waitpid(p.pid, &st, WNOHANG) == p.pid) rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(rc, 0) << slurp(dir.path() / "hil.txt");
+  const std::vector<std::pair<std::string, std::string>> expected{
+      {"dynamics", "tick_wake"},           {"dynamics", "tick_exec"},
+      {"dynamics", "dds_hop_WheelEffect"}, {"sensors", "dds_hop_TruthState"},
+      {"adcs", "dds_hop_GyroSample"},      {"adcs", "dds_hop_WheelTelemetry"},
+      {"adcs", "e2e_command_to_telemetry"}, {"can-gateway", "dds_hop_WheelCommand"},
+      {"can-gateway", "can_sync_to_telemetry_rw_x"}, {"can-gateway", "can_sync_to_telemetry_rw_y"}};
+  for (const auto& key : expected) {
+    ASSERT_TRUE(live.count(key)) << key.first << " " << key.second << " never published";
+    // Live: seen at least once mid-run (the run has 300 ticks), not only at the end.
+    const auto& counts = live[key];
+    EXPECT_TRUE(std::any_of(counts.begin(), counts.end(), [](uint64_t c) { return c > 0 && c < 290; }))
+        << key.first << " " << key.second << ": counts seen " << counts.size();
+  }
+  const json s = read_summary(out);
+  ASSERT_TRUE(s.contains("timing")) << s.dump(2);
+  for (const auto& [node, path] : expected) {
+    ASSERT_TRUE(s["timing"].contains(node) && s["timing"][node].contains(path)) << node << " " << path;
+    const auto& t = s["timing"][node][path];
+    for (const char* k : {"p50_us", "p99_us", "p999_us", "max_us", "count", "kind"}) EXPECT_TRUE(t.contains(k)) << k;
+    EXPECT_GE(t["count"].get<double>(), 290) << node << " " << path;
+    EXPECT_GT(t["p50_us"].get<double>(), 0) << node << " " << path;
+    EXPECT_LE(t["p50_us"].get<double>(), t["max_us"].get<double>()) << node << " " << path;
+    // The live topic's last count is the summary's.
+    const auto key = std::make_pair(node, path);
+    EXPECT_EQ(*live[key].rbegin(), t["count"].get<uint64_t>()) << node << " " << path;
+  }
+  EXPECT_EQ(s["timing"]["dynamics"]["tick_wake"]["count"].get<double>(), 300);
+  EXPECT_TRUE(s["timing"]["dynamics"]["tick_wake"].contains("deadline_misses"));
+}
+
+// Scaled real time: the clock master paces ticks on absolute deadlines at time_scale sim seconds
+// per wall second, so a run can never be faster than its scale; slower only when the machine
+// falls behind (loosely bounded here: this is pacing, not a performance figure).
+TEST(HilRun, ScaledRealTimeKeepsItsScale) {
+  for (const double scale : {0.5, 10.0}) {
+    TempDir dir;
+    std::string text = slurp(kRealtime);
+    const auto replace = [&](const std::string& from, const std::string& to) {
+      const auto at = text.find(from);
+      ASSERT_NE(at, std::string::npos) << from;
+      text.replace(at, from.size(), to);
+    };
+    replace("duration_s: 30", scale < 1 ? "duration_s: 3" : "duration_s: 30");
+    replace("time_scale: 10", "time_scale: " + std::to_string(scale));
+    replace("../../../config", std::string(HIL_SOURCE_DIR) + "/config");
+    const auto file = dir.path() / "scaled.yaml";
+    std::ofstream(file) << text;
+    const auto out = dir.path() / "run";
+    auto p = spawn_hil({"run", file.string(), "--out", out.string(), "--domain", std::to_string(domain_for(23)),
+                        "--no-plots", "--no-progress"},
+                       dir.path() / "hil.txt");
+    // At 0.5x the 3 s run is too short for the damping criteria: only the pacing is judged.
+    const int rc = wait_exit(p.pid, std::chrono::seconds(120));
+    ASSERT_TRUE(rc == 0 || rc == 1) << slurp(dir.path() / "hil.txt");
+    const json s = read_summary(out);
+    ASSERT_EQ(s["metrics"]["nodes_failed"].get<int>(), 0) << slurp(dir.path() / "hil.txt");
+    EXPECT_NEAR(s["metrics"]["sim_time_s"].get<double>(), scale < 1 ? 3.0 : 30.0, 1e-9);
+    const double factor = s["metrics"]["realtime_factor"].get<double>();
+    EXPECT_LE(factor, scale * 1.01) << "ran faster than its scale";
+    EXPECT_GE(factor, scale * 0.5) << "fell far behind its scale";
+  }
 }
 
 TEST(HilRun, CrashedNodeFailsTheRunWithItsName) {
@@ -459,12 +578,23 @@ TEST(HilBench, OneRunWritesEveryFigureWithItsSource) {
   ASSERT_EQ(rc, 0) << text;
   const json b = json::parse(slurp(out / "bench.json"));
   // The floor, measured in this run.
-  for (const char* k : {"cyclictest", "ddsperf", "can_round_trip"}) {
+  for (const char* k : {"cyclictest", "ddsperf", "ddsperf_paced_100hz", "ddsperf_in_process", "can_round_trip"}) {
     ASSERT_TRUE(b["floor"].contains(k)) << k;
     EXPECT_FALSE(b["floor"][k].contains("error")) << b["floor"][k].dump();
   }
   EXPECT_GT(b["floor"]["cyclictest"]["count"].get<double>(), 500);
-  EXPECT_GT(b["floor"]["ddsperf"]["roundtrip_p50_us"].get<double>(), 0);
+  // ddsperf between two processes (the end-to-end figure's denominator), paced, and in one.
+  for (const char* k : {"ddsperf", "ddsperf_paced_100hz", "ddsperf_in_process"}) {
+    const auto& d = b["floor"][k];
+    for (const char* q : {"roundtrip_p50_us", "roundtrip_p99_us", "roundtrip_max_us", "one_way_p50_us", "count"}) {
+      ASSERT_TRUE(d.contains(q) && d[q].is_number()) << k << "." << q << ": " << d.dump();
+      EXPECT_GT(d[q].get<double>(), 0) << k << "." << q;
+    }
+    EXPECT_FALSE(d["seconds"].empty()) << k;
+  }
+  EXPECT_EQ(b["floor"]["ddsperf"]["mode"], "two processes on the loopback configuration");
+  EXPECT_DOUBLE_EQ(b["figures"]["e2e_p50_vs_ddsperf"]["raw"]["ddsperf_two_processes"]["one_way_p50_us"].get<double>(),
+                   b["floor"]["ddsperf"]["one_way_p50_us"].get<double>());
   EXPECT_GT(b["floor"]["can_round_trip"]["count"].get<double>(), 100);
   // The testbed's runs, each with its loop and end-to-end figures.
   EXPECT_EQ(b["testbed"]["realtime_1khz"]["tick_wake_count"].get<double>(), 1000);
@@ -477,5 +607,33 @@ TEST(HilBench, OneRunWritesEveryFigureWithItsSource) {
     ASSERT_TRUE(b["figures"].contains(k)) << k;
     EXPECT_TRUE(b["figures"][k]["value"].is_number()) << k << ": " << b["figures"][k].dump();
     EXPECT_FALSE(b["figures"][k]["from"].get<std::string>().empty()) << k;
+    EXPECT_TRUE(b["figures"][k]["raw"].is_object()) << k;
+  }
+  // The raw percentiles behind the latency figures.
+  for (const char* q : {"p50_us", "p99_us", "p999_us", "max_us"}) {
+    EXPECT_TRUE(b["figures"]["wakeup_p999_vs_cyclictest"]["raw"]["testbed_tick_wake"][q].is_number()) << q;
+    EXPECT_TRUE(b["figures"]["wakeup_p999_vs_cyclictest"]["raw"]["cyclictest"][q].is_number()) << q;
+    EXPECT_TRUE(b["figures"]["e2e_p50_vs_ddsperf"]["raw"]["testbed_e2e_command_to_telemetry"][q].is_number()) << q;
+  }
+  // The histogram PNGs and the data they were drawn from.
+  const auto& plots = b["plots"];
+  EXPECT_FALSE(plots.contains("error")) << plots.dump();
+  for (const char* k : {"wakeup_vs_cyclictest", "tick_exec", "e2e_latency"}) {
+    ASSERT_TRUE(plots.contains(k) && plots[k].is_string()) << k << ": " << plots.dump();
+    const std::string png = slurp(out / plots[k].get<std::string>());
+    EXPECT_EQ(png.substr(0, 4), "\x89PNG") << k;
+  }
+  for (const char* dat : {"wakeup_1khz.dat", "wakeup_cyclictest.dat", "tick_exec_100hz.dat", "tick_exec_1khz.dat",
+                          "e2e_100hz.dat"}) {
+    // At least one data row (the comment lines start with '#').
+    const std::string data = slurp(out / dat);
+    bool row = false;
+    for (std::size_t at = 0; !row && at < data.size();) {
+      row = data[at] != '#' && data[at] != '\n';
+      const auto nl = data.find('\n', at);
+      if (nl == std::string::npos) break;
+      at = nl + 1;
+    }
+    EXPECT_TRUE(row) << dat << ":\n" << data;
   }
 }
