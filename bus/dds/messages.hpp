@@ -206,6 +206,22 @@ struct TimingStats {
   bool operator==(const TimingStats&) const = default;
 };
 
+/// What happened to a fault.
+enum class FaultEventKind : uint8_t { injected = 0, cleared = 1, detected = 2, rejected = 3 };
+
+/// A fault injected or cleared, a detection, or a refused fault command (event topic).
+struct FaultEvent {
+  int64_t t_ns = 0;  ///< [ns] sim time
+  uint64_t tick = 0;
+  FaultEventKind what = FaultEventKind::injected;
+  std::array<char, kNameLen> node{};    ///< who injected / detected it
+  std::array<char, kNameLen> fault{};   ///< scenario fault name, "" if none known
+  std::array<char, kNameLen> target{};  ///< device, node or sensor
+  std::array<char, kNameLen> kind{};    ///< catalogue kind or detector name
+  std::array<char, kTextLen> message{};
+  bool operator==(const FaultEvent&) const = default;
+};
+
 /// Node life-cycle state published on the health topic.
 enum class NodeState : uint8_t { unconfigured = 0, inactive = 1, active = 2, finalized = 3, error = 4 };
 

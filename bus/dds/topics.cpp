@@ -330,6 +330,29 @@ void from_wire(const hil_msgs_TimingStats& w, msg::TimingStats& m) {
   m.overruns = w.overruns;
 }
 
+void to_wire(const msg::FaultEvent& m, hil_msgs_FaultEvent& w) {
+  w.t_ns = m.t_ns;
+  w.tick = m.tick;
+  const auto k = static_cast<uint8_t>(m.what);
+  w.what = k <= 3 ? static_cast<hil_msgs_FaultEventKind>(k) : hil_msgs_FAULT_REJECTED;
+  copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
+  copy_text(m.fault.data(), m.fault.size(), w.fault, sizeof w.fault);
+  copy_text(m.target.data(), m.target.size(), w.target, sizeof w.target);
+  copy_text(m.kind.data(), m.kind.size(), w.kind, sizeof w.kind);
+  copy_text(m.message.data(), m.message.size(), w.message, sizeof w.message);
+}
+void from_wire(const hil_msgs_FaultEvent& w, msg::FaultEvent& m) {
+  m.t_ns = w.t_ns;
+  m.tick = w.tick;
+  const auto k = static_cast<unsigned>(w.what);
+  m.what = k <= 3 ? static_cast<msg::FaultEventKind>(k) : msg::FaultEventKind::rejected;
+  copy_text(w.node, sizeof w.node, m.node.data(), m.node.size());
+  copy_text(w.fault, sizeof w.fault, m.fault.data(), m.fault.size());
+  copy_text(w.target, sizeof w.target, m.target.data(), m.target.size());
+  copy_text(w.kind, sizeof w.kind, m.kind.data(), m.kind.size());
+  copy_text(w.message, sizeof w.message, m.message.data(), m.message.size());
+}
+
 void to_wire(const msg::NodeHealth& m, hil_msgs_NodeHealth& w) {
   copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
   w.t_ns = m.t_ns;

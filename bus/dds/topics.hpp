@@ -28,6 +28,7 @@
 /// | GimbalTelemetry| msg::GimbalTelemetry| joint | stream()        |
 /// | DeviceHealth   | msg::DeviceHealth   | device| state()         |
 /// | TimingStats    | msg::TimingStats    | node, path | state()    |
+/// | FaultEvent     | msg::FaultEvent     | -     | event()         |
 ///
 /// Conversion to the wire (topics.cpp): every field is copied; wheel arrays are copied whole
 /// (all kMaxWheels entries, whatever the count); text is truncated to its bound with a NUL
@@ -57,6 +58,7 @@ namespace hil::dds {
   X(GimbalTelemetry, stream)              \
   X(DeviceHealth, state)                  \
   X(TimingStats, state)                   \
+  X(FaultEvent, event)                    \
   X(NodeHealth, state)
 
 #define HIL_DDS_TOPIC_TRAITS(T, QOS)                                       \

@@ -18,6 +18,7 @@
 #include "bus/canopen/sync.hpp"
 #include "nodes/can_gateway/device_bridge.hpp"
 #include "nodes/can_gateway/master_link.hpp"
+#include "nodes/common/faults.hpp"
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
 #include "nodes/common/timing_report.hpp"
@@ -272,6 +273,24 @@ int run(node::NodeContext& ctx) {
   };
   uint64_t hb_timeouts = 0, emcy_rx = 0;
   std::vector<bool> booted(devices.size(), false);
+  // Faults: every injection, clearing and detection goes out as a FaultEvent.
+  dds::Writer<msg::FaultEvent> fault_events(*ctx.participant);
+  uint64_t fault_events_sent = 0, restarts = 0;
+  std::vector<bool> needs_restart(devices.size(), false);
+  auto fault_event = [&](msg::FaultEventKind what, const std::string& fault, const std::string& target,
+                         const std::string& kind, const std::string& message) {
+    msg::FaultEvent e{};
+    e.t_ns = last_t_ns;
+    e.tick = last_tick;
+    e.what = what;
+    msg::set_text(e.node, ctx.opts.name);
+    msg::set_text(e.fault, fault);
+    msg::set_text(e.target, target);
+    msg::set_text(e.kind, kind);
+    msg::set_text(e.message, message);
+    if (fault_events.write(e)) ++fault_events_sent;
+    else ctx.health->count_error();
+  };
   auto handle_events = [&](bool log_boot) {
     canopen::MasterEvent e;
     while (link.pop_event(e)) {
@@ -280,6 +299,10 @@ int run(node::NodeContext& ctx) {
       auto& h = state[static_cast<std::size_t>(i)].health;
       state[static_cast<std::size_t>(i)].dirty = true;
       const auto& d = devices[static_cast<std::size_t>(i)];
+      // The master reports changes only (a boot-up, a state change, a missed or resumed
+      // heartbeat, an EMCY): logging and reporting one may use the heap, which the loop's own
+      // steady state may not (heap_watch.hpp).
+      node::heap::Pause pause;
       if (e.kind == canopen::MasterEventKind::heartbeat) {
         using K = canopen::HeartbeatEventKind;
         h.nmt_state = to_msg(e.heartbeat.state);
@@ -288,7 +311,13 @@ int run(node::NodeContext& ctx) {
             booted[static_cast<std::size_t>(i)] = true;
             h.heartbeat_ok = true;
             if (log_boot) spdlog::info("device {} (node {}) boot-up", d.name(), d.node_id);
-            else spdlog::warn("device {} (node {}) rebooted during the run", d.name(), d.node_id);
+            else {
+              spdlog::warn("device {} (node {}) rebooted during the run: configuring and starting it again",
+                           d.name(), d.node_id);
+              needs_restart[static_cast<std::size_t>(i)] = true;
+              fault_event(msg::FaultEventKind::detected, "", d.name(), "device_rebooted",
+                          fmt::format("node {} sent a boot-up during the run", d.node_id));
+            }
             break;
           case K::timeout:
             ++hb_timeouts;
@@ -298,6 +327,10 @@ int run(node::NodeContext& ctx) {
             ctx.health->count_warning();
             spdlog::warn("device {} (node {}): heartbeat missed ({} ms consumer time, {:.1f} ms late)",
                          d.name(), d.node_id, d.profile.heartbeat_consumer_ms, static_cast<double>(e.heartbeat.late_ns) * 1e-6);
+            if (!log_boot) {
+              fault_event(msg::FaultEventKind::detected, "", d.name(), "heartbeat_lost",
+                          fmt::format("node {}: no heartbeat for {} ms", d.node_id, d.profile.heartbeat_consumer_ms));
+            }
             break;
           case K::resumed:
             h.heartbeat_ok = true;
@@ -318,6 +351,11 @@ int run(node::NodeContext& ctx) {
                        e.emcy.error_register);
         } else {
           ctx.health->count_warning();
+          if (!log_boot) {
+            fault_event(msg::FaultEventKind::detected, "", d.name(), "emcy",
+                        fmt::format("node {}: EMCY 0x{:04x}, register 0x{:02x}", d.node_id, e.emcy.error_code,
+                                    e.emcy.error_register));
+          }
           spdlog::warn("device {} (node {}): EMCY 0x{:04x}, register 0x{:02x}, data {:02x} {:02x} {:02x} {:02x} {:02x}",
                        d.name(), d.node_id, e.emcy.error_code, e.emcy.error_register, e.emcy.manufacturer[0],
                        e.emcy.manufacturer[1], e.emcy.manufacturer[2], e.emcy.manufacturer[3],
@@ -452,6 +490,74 @@ int run(node::NodeContext& ctx) {
   msg::GimbalCommand gc{};
   bool have_wc = false, have_tc = false, have_gc = false;
   uint64_t dropped_commands = 0;
+  // The scenario's device faults, injected by SDO at their tick before its SYNC goes out (so a
+  // lockstep run injects at the same tick every time), cleared at until_tick.
+  const auto& faults = ctx.scenario.faults;
+  std::vector<uint8_t> fault_state(faults.size(), 0);  // 0 pending, 1 injected, 2 done
+  uint64_t faults_injected = 0, fault_writes_failed = 0;
+  auto write_all = [&](const config::FaultSpec& f, const std::vector<config::FaultWrite>& ws, bool answers) {
+    for (const auto& w : ws) {
+      std::vector<uint8_t> bytes(w.size);
+      for (std::size_t b = 0; b < w.size; ++b) bytes[b] = static_cast<uint8_t>(w.value >> (8 * b));
+      const auto r = link.download(f.node_id, w.index, w.sub, bytes, answers ? 200 : 20);
+      if (!r.ok && answers) return fmt::format("0x{:04x}sub{}: {}", w.index, w.sub, r.error);
+    }
+    return std::string();
+  };
+  auto apply_faults = [&](uint64_t tick) {
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      const auto& f = faults[i];
+      if (fault_state[i] == 0 && tick >= f.at_tick) {
+        node::heap::Pause pause;  // the bench acting, not the loop
+        const std::string err = write_all(f, f.inject, f.device_answers_inject);
+        fault_state[i] = f.until_tick ? 1 : 2;
+        if (err.empty()) {
+          ++faults_injected;
+          spdlog::info("fault {} injected at tick {}: {} {} ({})", f.name, tick, f.kind, f.target, f.describe);
+          fault_event(msg::FaultEventKind::injected, f.name, f.device, f.kind, f.describe);
+        } else {
+          ++fault_writes_failed;
+          ctx.health->count_error();
+          spdlog::error("fault {}: device {} refused the injection: {}", f.name, f.device, err);
+          fault_event(msg::FaultEventKind::rejected, f.name, f.device, f.kind, "device refused: " + err);
+          fault_state[i] = 2;
+        }
+      } else if (fault_state[i] == 1 && f.until_tick && tick >= *f.until_tick) {
+        node::heap::Pause pause;
+        const std::string err = write_all(f, f.clear, true);
+        fault_state[i] = 2;
+        if (err.empty()) {
+          spdlog::info("fault {} cleared at tick {}", f.name, tick);
+          fault_event(msg::FaultEventKind::cleared, f.name, f.device, f.kind, "healthy values written back");
+        } else {
+          ++fault_writes_failed;
+          spdlog::error("fault {}: clearing on device {} failed: {}", f.name, f.device, err);
+          fault_event(msg::FaultEventKind::rejected, f.name, f.device, f.kind, "clearing failed: " + err);
+        }
+      }
+    }
+  };
+  // A device that rebooted during the run (power cycle) gets its profile's configuration and
+  // NMT start again, as at boot.
+  auto restart_rebooted = [&] {
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      if (!needs_restart[i]) continue;
+      needs_restart[i] = false;
+      node::heap::Pause pause;
+      const auto& d = devices[i];
+      std::string err;
+      for (const auto& w : d.profile.configure) {
+        const auto r = link.download(d.node_id, w.index, w.sub, value_bytes(w), static_cast<int>(d.profile.boot_timeout_ms));
+        if (!r.ok) err = fmt::format("configuring 0x{:04x}sub{}: {}", w.index, w.sub, r.error);
+      }
+      link.send_nmt(canopen::NmtCommand::start, d.node_id, node::monotonic_ns());
+      ++restarts;
+      if (err.empty()) spdlog::info("device {} (node {}) configured and started again", d.name(), d.node_id);
+      else spdlog::error("device {} (node {}) after its reboot: {}", d.name(), d.node_id, err);
+      fault_event(msg::FaultEventKind::detected, "", d.name(), "device_restarted",
+                  err.empty() ? std::string("configured and started again") : err);
+    }
+  };
   auto flush = [&] {
     if ((have_wheels && !have_wc) || (have_valves && !have_tc) || (have_gimbals && !have_gc)) return;
     uint64_t newest = 0;
@@ -472,6 +578,10 @@ int run(node::NodeContext& ctx) {
       last_t_ns = have_wheels ? wc.t_ns : have_valves ? tc.t_ns : gc.t_ns;
       sync_ticks.emplace_back(newest, last_t_ns);
     }
+    // Device events first, each tick (not only on the 5 ms service timer): a lockstep run
+    // then sees a device's EMCY at the same tick every time.
+    handle_events(false);
+    apply_faults(newest);
     for (auto& b : bridges) {
       const auto& d = b.device();
       can_gateway::ChannelCommands cmd{};
@@ -529,6 +639,7 @@ int run(node::NodeContext& ctx) {
     if (now >= next_service) {
       link.service(now);
       handle_events(false);
+      restart_rebooted();
       publish_health();
       next_service = now + 5'000'000;
       std::lock_guard lock(tel_mutex);
@@ -569,6 +680,10 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("dds_commands_in", static_cast<double>(samples_in));
   ctx.metrics.counter("dds_telemetry_out", static_cast<double>(samples_out));
   ctx.metrics.counter("dropped_commands", static_cast<double>(dropped_commands));
+  ctx.metrics.counter("faults_injected", static_cast<double>(faults_injected));
+  ctx.metrics.counter("fault_writes_failed", static_cast<double>(fault_writes_failed));
+  ctx.metrics.counter("fault_events", static_cast<double>(fault_events_sent));
+  ctx.metrics.counter("device_restarts", static_cast<double>(restarts));
   return can_closed ? 1 : 0;
 }
 

@@ -114,6 +114,9 @@ void watch_this_thread() noexcept {
 
 void unwatch_this_thread() noexcept { t_watching = false; }
 
+Pause::Pause() noexcept : was_watching_(t_watching) { t_watching = false; }
+Pause::~Pause() { t_watching = was_watching_; }
+
 uint64_t allocations() noexcept { return g_allocations.load(std::memory_order_relaxed); }
 
 uint64_t dds_allocations() noexcept { return g_dds_allocations.load(std::memory_order_relaxed); }

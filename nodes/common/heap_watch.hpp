@@ -17,6 +17,19 @@ namespace hil::node::heap {
 /// Counts the calling thread's heap allocations from now until unwatch_this_thread().
 void watch_this_thread() noexcept;
 void unwatch_this_thread() noexcept;
+/// Stops counting on this thread for its lifetime, for work that is not the loop's own (a
+/// fault the test bench injects, a device re-configured after a reboot), then resumes.
+class Pause {
+ public:
+  Pause() noexcept;
+  ~Pause();
+  Pause(const Pause&) = delete;
+  Pause& operator=(const Pause&) = delete;
+
+ private:
+  bool was_watching_;
+};
+
 /// Allocations counted so far, all watched threads together, except Cyclone DDS's own.
 [[nodiscard]] uint64_t allocations() noexcept;
 /// Allocations Cyclone DDS itself made on a watched thread (the library's own code called

@@ -283,10 +283,12 @@ void check_name(const YamlReader& v) {
 
 }  // namespace
 
+void parse_faults(const YamlReader& list, Scenario& s);  // faults.cpp
+
 Scenario load_scenario(const std::filesystem::path& file) {
   const YamlReader root = YamlReader::load_file(file);
   root.check_keys({"scenario", "description", "spacecraft", "duration_s", "time", "can", "initial_state",
-                   "adcs", "nodes", "criteria"});
+                   "adcs", "nodes", "criteria", "faults"});
   Scenario s;
   s.file = file;
   s.name = root.get_string("scenario");
@@ -564,6 +566,8 @@ Scenario load_scenario(const std::filesystem::path& file) {
       }
     }
   }
+
+  if (auto faults = root.find("faults")) parse_faults(*faults, s);
 
   if (auto crit = root.find("criteria")) {
     for (const auto& c : crit->elements()) {

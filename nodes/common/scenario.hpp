@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "nodes/common/device_profile.hpp"
+#include "nodes/common/faults.hpp"
 #include "nodes/common/spacecraft.hpp"
 
 namespace hil::config {
@@ -177,6 +178,7 @@ struct Scenario {
   InitialState initial;
   std::vector<NodeEntry> nodes;
   std::vector<Criterion> criteria;
+  std::vector<FaultSpec> faults;  ///< `faults:` (faults.hpp), in file order
   /// Attitude the flight software is asked to reach (adcs.target_q_BN), also what the run's
   /// attitude error is measured against.
   std::optional<Eigen::Quaterniond> target_q_BN;

@@ -275,6 +275,25 @@ int run_scenario(const RunOptions& opts) {
                can_note, opts.domain);
   std::fprintf(stderr, "hil run: out dir %s\n", out.c_str());
 
+  // The run's DDS view: progress from SimClock, and every FaultEvent (a keep-all event stream:
+  // the reader exists before any node starts, so none is missed).
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::SimClock>> clock;
+  std::unique_ptr<dds::Reader<msg::FaultEvent>> fault_reader;
+  std::vector<msg::FaultEvent> fault_log;
+  try {
+    participant = std::make_unique<dds::Participant>(opts.domain);
+    clock = std::make_unique<dds::Reader<msg::SimClock>>(*participant);
+    fault_reader = std::make_unique<dds::Reader<msg::FaultEvent>>(*participant);
+  } catch (const std::exception& e) {
+    spdlog::warn("no progress display and no fault table: {}", e.what());
+  }
+  auto take_faults = [&] {
+    if (!fault_reader) return;
+    msg::FaultEvent e{};
+    while (fault_reader->take(e)) fault_log.push_back(e);
+  };
+
   // 2. Start. Infrastructure (the userspace CAN bus) has its own supervisor so that it is
   // stopped after the nodes that use it, never before.
   Supervisor infra;
@@ -341,14 +360,6 @@ int run_scenario(const RunOptions& opts) {
   }
 
   // 3. Supervise, with progress from the SimClock topic.
-  std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Reader<msg::SimClock>> clock;
-  try {
-    participant = std::make_unique<dds::Participant>(opts.domain);
-    clock = std::make_unique<dds::Reader<msg::SimClock>>(*participant);
-  } catch (const std::exception& e) {
-    spdlog::warn("no progress display: {}", e.what());
-  }
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto last_print = std::chrono::steady_clock::now();
   msg::SimClock latest{};
@@ -389,6 +400,7 @@ int run_scenario(const RunOptions& opts) {
       msg::SimClock c{};
       while (clock->take(c)) latest = c;
     }
+    take_faults();
     if (opts.progress && std::chrono::steady_clock::now() - last_print > std::chrono::seconds(1)) {
       last_print = std::chrono::steady_clock::now();
       const double t = static_cast<double>(latest.t_ns) * 1e-9;
@@ -410,6 +422,7 @@ int run_scenario(const RunOptions& opts) {
     finals.insert(finals.end(), nodes_final.begin(), nodes_final.end());
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  take_faults();
 
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json nodes = nlohmann::json::array();
@@ -450,6 +463,65 @@ int run_scenario(const RunOptions& opts) {
     }
     nodes.push_back(n);
   }
+  // The fault table: each scenario fault with its injection and the first detection on its
+  // device after it (sim time); detections no fault explains are counted apart.
+  nlohmann::json fault_table = nlohmann::json::array();
+  nlohmann::json fault_events = nlohmann::json::array();
+  {
+    auto text = [](const auto& a) { return std::string(a.data()); };
+    static const char* kWhat[] = {"injected", "cleared", "detected", "rejected"};
+    std::vector<bool> explained(fault_log.size(), false);
+    double latency_max = 0.0;
+    int injected = 0, detected = 0;
+    for (const auto& e : fault_log) {
+      fault_events.push_back({{"t_s", static_cast<double>(e.t_ns) * 1e-9}, {"tick", e.tick},
+                              {"what", kWhat[static_cast<int>(e.what) & 3]}, {"node", text(e.node)},
+                              {"fault", text(e.fault)}, {"target", text(e.target)}, {"kind", text(e.kind)},
+                              {"message", text(e.message)}});
+    }
+    for (const auto& f : sc.faults) {
+      nlohmann::json row{{"fault", f.name}, {"kind", f.kind}, {"target", f.target}, {"device", f.device},
+                         {"planned_at_s", f.at_s}};
+      const msg::FaultEvent* inj = nullptr;
+      for (const auto& e : fault_log) {
+        if (text(e.fault) != f.name) continue;
+        if (e.what == msg::FaultEventKind::injected && !inj) inj = &e;
+        if (e.what == msg::FaultEventKind::rejected) row["rejected"] = text(e.message);
+        if (e.what == msg::FaultEventKind::cleared) row["cleared_at_s"] = static_cast<double>(e.t_ns) * 1e-9;
+      }
+      if (inj) {
+        ++injected;
+        row["injected_at_s"] = static_cast<double>(inj->t_ns) * 1e-9;
+        std::vector<std::string> detectors;
+        for (std::size_t i = 0; i < fault_log.size(); ++i) {
+          const auto& e = fault_log[i];
+          if (e.what != msg::FaultEventKind::detected || text(e.target) != f.device || e.t_ns < inj->t_ns) continue;
+          explained[i] = true;
+          if (!row.contains("detected_at_s")) {
+            row["detected_at_s"] = static_cast<double>(e.t_ns) * 1e-9;
+            row["detection_latency_s"] = static_cast<double>(e.t_ns - inj->t_ns) * 1e-9;
+            row["detected_by"] = text(e.node) + ": " + text(e.kind);
+            row["detection"] = text(e.message);
+            latency_max = std::max(latency_max, static_cast<double>(e.t_ns - inj->t_ns) * 1e-9);
+          }
+          detectors.push_back(text(e.kind));
+        }
+        row["detections"] = detectors;
+        if (row.contains("detected_at_s")) ++detected;
+      }
+      row["outcome"] = row.contains("rejected") ? "rejected" : !inj ? "not injected"
+                       : row.contains("detected_at_s") ? "detected" : "not detected";
+      fault_table.push_back(row);
+    }
+    int unexpected = 0;
+    for (std::size_t i = 0; i < fault_log.size(); ++i) {
+      if (fault_log[i].what == msg::FaultEventKind::detected && !explained[i]) ++unexpected;
+    }
+    metrics["faults_injected"] = injected;
+    metrics["faults_detected"] = detected;
+    metrics["fault_detection_latency_max_s"] = latency_max;
+    metrics["fault_detections_unexpected"] = unexpected;
+  }
   metrics["nodes_alive_max"] = alive_max;
   metrics["nodes_failed"] = bad_exits;
   metrics["wall_time_s"] = wall_s;
@@ -477,6 +549,8 @@ int run_scenario(const RunOptions& opts) {
                          {"metrics", metrics},
                          {"nodes", nodes},
                          {"timing", timing},
+                         {"faults", fault_table},
+                         {"fault_events", fault_events},
                          {"can", can_spec},
                          {"can_redundant", redundant_spec.empty() ? nlohmann::json(nullptr) : nlohmann::json(redundant_spec)},
                          {"dds_domain", opts.domain},
@@ -520,6 +594,17 @@ int run_scenario(const RunOptions& opts) {
     for (const auto& [k, v] : summary["baseline"]["ratio_baseline_over_this"].items()) {
       std::printf("  against %s: %s %.4g x\n", summary["baseline"]["scenario"].get<std::string>().c_str(),
                   k.c_str(), v.get<double>());
+    }
+  }
+  if (!fault_table.empty()) {
+    std::printf("  faults                 %-24s %-10s %9s %9s %9s  %s\n", "kind", "target", "injected", "detected",
+                "latency", "detected by");
+    for (const auto& r : fault_table) {
+      auto num = [&](const char* k) { return r.contains(k) ? fmt::format("{:.2f}", r[k].get<double>()) : std::string("-"); };
+      std::printf("    %-20s %-24s %-10s %9s %9s %9s  %s\n", r["fault"].get<std::string>().c_str(),
+                  r["kind"].get<std::string>().c_str(), r["target"].get<std::string>().c_str(), num("injected_at_s").c_str(),
+                  num("detected_at_s").c_str(), num("detection_latency_s").c_str(),
+                  r.value("detected_by", r["outcome"].get<std::string>()).c_str());
     }
   }
   // Where the time went, per node and path (summary.json "timing" has p99.9 and the kinds).

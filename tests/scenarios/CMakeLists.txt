@@ -17,6 +17,19 @@ foreach(s IN LISTS HIL_SCENARIOS)
   math(EXPR domain "${domain} + 1")
 endforeach()
 
+# Fault-injection scenarios (config/scenarios/faults/): each passes only when its fault was
+# injected and detected as its criteria say.
+set(HIL_FAULT_SCENARIOS
+  valve_stuck_open
+)
+foreach(s IN LISTS HIL_FAULT_SCENARIOS)
+  add_test(NAME scenario.faults.${s}
+    COMMAND hil run ${HIL_SOURCE_DIR}/config/scenarios/faults/${s}.yaml
+            --out ${CMAKE_BINARY_DIR}/scenario-runs/faults/${s} --domain ${domain} --no-progress)
+  set_tests_properties(scenario.faults.${s} PROPERTIES LABELS "scenario;faults" TIMEOUT 600)
+  math(EXPR domain "${domain} + 1")
+endforeach()
+
 # The fuel comparison of seed 001: six jets against the single jet after both runs.
 add_test(NAME scenario.zhang_hao_fuel_ratio
   COMMAND hil compare ${CMAKE_BINARY_DIR}/scenario-runs/zhang_hao_damping

@@ -17,6 +17,7 @@ add_executable(test_laws_no_alloc test_laws_no_alloc.cpp
   ${HIL_SOURCE_DIR}/nodes/common/scenario.cpp
   ${HIL_SOURCE_DIR}/nodes/common/spacecraft.cpp
   ${HIL_SOURCE_DIR}/nodes/common/device_profile.cpp
+  ${HIL_SOURCE_DIR}/nodes/common/faults.cpp
   ${HIL_SOURCE_DIR}/nodes/common/yaml_reader.cpp)
 target_compile_definitions(test_laws_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
   HIL_SOURCE_CONFIG_DIR="${HIL_SOURCE_DIR}/config")

@@ -156,6 +156,66 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"yaml_syntax", with("duration_s: 5", "duration_s: [5"), "YAML syntax error"}),
     [](const auto& p) { return std::string(p.param.label); });
 
+// Faults: `faults:` resolved to the gateway's SDO writes, and every bad entry refused.
+std::string with_faults(const std::string& entries) {
+  std::string s = kScenario;
+  const auto at = s.find("criteria:");
+  s.insert(at, "faults:\n" + entries);
+  return s;
+}
+
+TEST(Scenario, FaultsResolveToTheDevicesFaultObject) {
+  TempDir dir;
+  dir.write("sc.yaml", kSpacecraft);
+  const auto s = load_scenario(dir.write(
+      "scenario.yaml",
+      with_faults("  - {name: f1, target: rw_y, kind: wheel_friction_rise, at_s: 1.05, until_s: 3, params: {factor: 5}}\n"
+                  "  - {name: f2, target: rw_x, kind: device_power_off, at_s: 2, params: {duration_ms: 1500}}\n")));
+  ASSERT_EQ(s.faults.size(), 2u);
+  const auto& f1 = s.faults[0];
+  EXPECT_EQ(f1.device, "rw_y");
+  EXPECT_EQ(f1.node_id, 18);
+  EXPECT_EQ(f1.at_tick, 11u);  // first tick at or after 1.05 s at 10 Hz
+  EXPECT_EQ(f1.until_tick, 30u);
+  ASSERT_EQ(f1.inject.size(), 1u);
+  EXPECT_EQ(f1.inject[0].index, 0x2203);
+  EXPECT_EQ(f1.inject[0].sub, 2);
+  EXPECT_EQ(f1.inject[0].value, 5000u);
+  EXPECT_EQ(f1.inject[0].size, 2);
+  EXPECT_EQ(f1.clear[0].value, 1000u);
+  const auto& f2 = s.faults[1];
+  EXPECT_EQ(f2.inject[0].value, 1500u);
+  EXPECT_EQ(f2.inject[0].size, 4);
+  EXPECT_FALSE(f2.device_answers_inject);
+  EXPECT_TRUE(f2.clear.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, ScenarioErrors,
+    ::testing::Values(
+        BadCase{"unknown_kind", with_faults("  - {name: f, target: rw_x, kind: wheel_melted, at_s: 1}\n"),
+                "unknown fault kind 'wheel_melted' (known: wheel_seized"},
+        BadCase{"unknown_target", with_faults("  - {name: f, target: rw_q, kind: wheel_seized, at_s: 1}\n"),
+                "no CAN device drives 'rw_q' (devices: rw_x, rw_y)"},
+        BadCase{"kind_for_other_device", with_faults("  - {name: f, target: rw_x, kind: valve_stuck_open, at_s: 1}\n"),
+                "valve_stuck_open does not apply to 'rw_x', a reaction_wheel"},
+        BadCase{"param_range", with_faults("  - {name: f, target: rw_x, kind: wheel_friction_rise, at_s: 1, params: {factor: 99}}\n"),
+                "factor must be in (0"},
+        BadCase{"param_missing", with_faults("  - {name: f, target: rw_x, kind: wheel_friction_rise, at_s: 1}\n"),
+                "wheel_friction_rise needs params.factor"},
+        BadCase{"param_unknown", with_faults("  - {name: f, target: rw_x, kind: wheel_seized, at_s: 1, params: {force: 2}}\n"),
+                "unknown key"},
+        BadCase{"at_after_end", with_faults("  - {name: f, target: rw_x, kind: wheel_seized, at_s: 5}\n"),
+                "at_s must be in [0, duration_s"},
+        BadCase{"until_before_at", with_faults("  - {name: f, target: rw_x, kind: wheel_seized, at_s: 2, until_s: 1}\n"),
+                "until_s must be in (at_s, duration_s]"},
+        BadCase{"power_off_until", with_faults("  - {name: f, target: rw_x, kind: device_power_off, at_s: 1, until_s: 2, params: {duration_ms: 5}}\n"),
+                "device_power_off ends by itself"},
+        BadCase{"duplicate_fault", with_faults("  - {name: f, target: rw_x, kind: wheel_seized, at_s: 1}\n"
+                                               "  - {name: f, target: rw_y, kind: wheel_seized, at_s: 1}\n"),
+                "fault name 'f' used twice"}),
+    [](const auto& p) { return std::string(p.param.label); });
+
 TEST(ScenarioErrors, MissingFile) {
   try {
     (void)load_scenario("/nonexistent/scenario.yaml");
