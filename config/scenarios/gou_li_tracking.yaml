@@ -55,3 +55,4 @@ criteria:
   - {name: body_held_to_0.01deg, metric: max_attitude_error_deg, op: "<=", limit: 0.01}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
+  - {name: no_false_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}

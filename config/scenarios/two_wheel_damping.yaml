@@ -40,3 +40,4 @@ criteria:
   - {name: five_nodes_alive, metric: nodes_alive_max, op: ">=", limit: 5}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
+  - {name: no_false_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}

@@ -41,3 +41,4 @@ criteria:
   - {name: conservation_up_to_jet_impulse, metric: momentum_drift_rel, op: "<=", limit: 1.0e-4}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
+  - {name: no_false_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}

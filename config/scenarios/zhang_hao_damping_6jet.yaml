@@ -40,3 +40,4 @@ criteria:
   - {name: impulse_not_below_l1_bound, metric: jet_impulse_over_l1_bound, op: ">=", limit: 0.98}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
+  - {name: no_false_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}

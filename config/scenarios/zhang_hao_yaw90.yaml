@@ -37,3 +37,4 @@ criteria:
   - {name: settled, metric: settle_time_s, op: "<", limit: 700}
   - {name: bus_load_under_50pct, metric: can_bus_load_pct, op: "<", limit: 50}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
+  - {name: no_false_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}

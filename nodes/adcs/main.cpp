@@ -32,6 +32,19 @@ int run(node::NodeContext& ctx) {
   dds::Reader<msg::AttitudeSample> attitude(*ctx.participant);
   dds::Reader<msg::EncoderSample> encoders(*ctx.participant);
   dds::Reader<msg::WheelTelemetry> wheel_tm(*ctx.participant);
+  // FDIR, detection: a wheel whose device the gateway reports unhealthy (heartbeat lost, not
+  // operational) is not waited for, and its loss and return are FaultEvents.
+  dds::Reader<msg::DeviceHealth> device_health(*ctx.participant);
+  dds::Writer<msg::FaultEvent> fault_events(*ctx.participant);
+  std::array<bool, msg::kMaxWheels> wheel_up{};
+  wheel_up.fill(true);
+  std::vector<std::pair<std::string, std::size_t>> wheel_devices;  // device name -> wheel index
+  for (const auto* g : ctx.scenario.nodes_of(config::NodeType::can_gateway)) {
+    for (const auto& d : g->gateway.devices) {
+      if (d.kind == config::DeviceKind::reaction_wheel) wheel_devices.emplace_back(d.name(), static_cast<std::size_t>(d.wheel_index));
+    }
+  }
+  uint64_t wheel_losses = 0;
   // Send times of the last wheel commands by tick, for the end-to-end latency.
   constexpr std::size_t kE2eSlots = 64;
   std::array<int64_t, kE2eSlots> sent_tick{};
@@ -102,6 +115,28 @@ int run(node::NodeContext& ctx) {
         speed_tick[w.wheel] = static_cast<int64_t>(w.tick);
       }
     }
+    msg::DeviceHealth h{};
+    while (device_health.take(h)) {
+      if (commands == 0 && !pending) continue;  // the gateway's boot-time states: not a loss
+      for (const auto& [name, w] : wheel_devices) {
+        if (name != h.device.data()) continue;
+        const bool up = h.heartbeat_ok && h.nmt_state == msg::DeviceNmtState::operational;
+        if (up == wheel_up[w]) continue;
+        wheel_up[w] = up;
+        node::heap::Pause pause;  // an exceptional event, not the loop's steady state
+        if (!up) ++wheel_losses;
+        msg::FaultEvent e{};
+        e.t_ns = pending ? pending->t_ns : h.t_ns;
+        e.tick = pending ? pending->tick : 0;
+        e.what = msg::FaultEventKind::detected;
+        msg::set_text(e.node, ctx.opts.name);
+        msg::set_text(e.target, name);
+        msg::set_text(e.kind, up ? "wheel_back" : "wheel_lost");
+        msg::set_text(e.message, std::string("wheel ") + sc.wheels[w].name + (up ? " available again" : " unavailable: its device is " + std::string(h.heartbeat_ok ? "not operational" : "silent")));
+        if (!fault_events.write(e)) ctx.health->count_error();
+        spdlog::warn("t = {:.1f} s: {}", static_cast<double>(e.t_ns) * 1e-9, e.message.data());
+      }
+    }
     msg::GyroSample g{};
     while (gyro.take(g)) {
       gyro_hop.add(gyro.last_hop_ns());
@@ -120,7 +155,7 @@ int run(node::NodeContext& ctx) {
     if (needs.joints && !(have_enc && enc.tick == k)) return false;
     if (needs.wheel_speeds && k > 0) {
       for (std::size_t w : reporting) {
-        if (speed_tick[w] < static_cast<int64_t>(k) - 1) return false;
+        if (wheel_up[w] && speed_tick[w] < static_cast<int64_t>(k) - 1) return false;
       }
     }
     return true;
@@ -208,6 +243,7 @@ int run(node::NodeContext& ctx) {
   timing.publish(last_t_ns);
   timing.write(ctx.metrics);
   ctx.metrics.counter("commands", static_cast<double>(commands));
+  ctx.metrics.counter("wheel_losses_detected", static_cast<double>(wheel_losses));
   // The end-to-end figures also as scenario metrics, for criteria and `hil bench`.
   if (e2e.count() > 0) node::write_latency(ctx.metrics, "e2e_command_to_telemetry", e2e);
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
