@@ -222,6 +222,17 @@ struct FaultEvent {
   bool operator==(const FaultEvent&) const = default;
 };
 
+/// A fault to inject now (`hil fault inject`), answered by FaultEvents with the same name.
+struct FaultCommand {
+  std::array<char, kNameLen> name{};
+  std::array<char, kNameLen> target{};
+  std::array<char, kNameLen> kind{};
+  std::array<char, kTextLen> params{};  ///< YAML flow mapping or ""
+  double for_s = 0.0;                   ///< [s] until cleared; 0 = stays
+  std::array<char, kNameLen> sender{};
+  bool operator==(const FaultCommand&) const = default;
+};
+
 /// Node life-cycle state published on the health topic.
 enum class NodeState : uint8_t { unconfigured = 0, inactive = 1, active = 2, finalized = 3, error = 4 };
 

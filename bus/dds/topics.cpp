@@ -353,6 +353,23 @@ void from_wire(const hil_msgs_FaultEvent& w, msg::FaultEvent& m) {
   copy_text(w.message, sizeof w.message, m.message.data(), m.message.size());
 }
 
+void to_wire(const msg::FaultCommand& m, hil_msgs_FaultCommand& w) {
+  copy_text(m.name.data(), m.name.size(), w.name, sizeof w.name);
+  copy_text(m.target.data(), m.target.size(), w.target, sizeof w.target);
+  copy_text(m.kind.data(), m.kind.size(), w.kind, sizeof w.kind);
+  copy_text(m.params.data(), m.params.size(), w.params, sizeof w.params);
+  w.for_s = m.for_s;
+  copy_text(m.sender.data(), m.sender.size(), w.sender, sizeof w.sender);
+}
+void from_wire(const hil_msgs_FaultCommand& w, msg::FaultCommand& m) {
+  copy_text(w.name, sizeof w.name, m.name.data(), m.name.size());
+  copy_text(w.target, sizeof w.target, m.target.data(), m.target.size());
+  copy_text(w.kind, sizeof w.kind, m.kind.data(), m.kind.size());
+  copy_text(w.params, sizeof w.params, m.params.data(), m.params.size());
+  m.for_s = w.for_s;
+  copy_text(w.sender, sizeof w.sender, m.sender.data(), m.sender.size());
+}
+
 void to_wire(const msg::NodeHealth& m, hil_msgs_NodeHealth& w) {
   copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
   w.t_ns = m.t_ns;

@@ -29,6 +29,7 @@
 /// | DeviceHealth   | msg::DeviceHealth   | device| state()         |
 /// | TimingStats    | msg::TimingStats    | node, path | state()    |
 /// | FaultEvent     | msg::FaultEvent     | -     | event()         |
+/// | FaultCommand   | msg::FaultCommand   | -     | event()         |
 ///
 /// Conversion to the wire (topics.cpp): every field is copied; wheel arrays are copied whole
 /// (all kMaxWheels entries, whatever the count); text is truncated to its bound with a NUL
@@ -59,6 +60,7 @@ namespace hil::dds {
   X(DeviceHealth, state)                  \
   X(TimingStats, state)                   \
   X(FaultEvent, event)                    \
+  X(FaultCommand, event)                  \
   X(NodeHealth, state)
 
 #define HIL_DDS_TOPIC_TRAITS(T, QOS)                                       \

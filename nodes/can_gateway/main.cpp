@@ -10,6 +10,7 @@
 // (receiver) and DDS -> CAN (this one).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <thread>
@@ -492,8 +493,48 @@ int run(node::NodeContext& ctx) {
   uint64_t dropped_commands = 0;
   // The scenario's device faults, injected by SDO at their tick before its SYNC goes out (so a
   // lockstep run injects at the same tick every time), cleared at until_tick.
-  const auto& faults = ctx.scenario.faults;
+  // Live ones (`hil fault inject`, FaultCommand) are appended as they come.
+  std::vector<config::FaultSpec> faults = ctx.scenario.faults;
+  faults.reserve(faults.size() + 64);
   std::vector<uint8_t> fault_state(faults.size(), 0);  // 0 pending, 1 injected, 2 done
+  fault_state.reserve(faults.capacity());
+  dds::Reader<msg::FaultCommand> fault_commands(*ctx.participant);
+  ws.attach(fault_commands);
+  uint64_t fault_commands_rejected = 0;
+  auto take_fault_commands = [&] {
+    msg::FaultCommand c{};
+    while (fault_commands.take(c)) {
+      node::heap::Pause pause;  // an operator's command, not the loop's steady state
+      const std::string name = c.name.data(), target = c.target.data(), kind = c.kind.data();
+      bool mine = false;
+      for (const auto& d : devices) {
+        mine |= d.name() == target || std::find(d.thrusters.begin(), d.thrusters.end(), target) != d.thrusters.end() ||
+                std::find(d.joints.begin(), d.joints.end(), target) != d.joints.end();
+      }
+      if (!mine && ctx.scenario.nodes_of(config::NodeType::can_gateway).size() > 1) continue;  // another gateway's
+      std::string why;
+      for (const auto& f : faults) {
+        if (f.name == name) why = "fault name '" + name + "' already used in this run";
+      }
+      if (why.empty()) {
+        try {
+          const double period_s = static_cast<double>(ctx.scenario.time.control_period_ns) * 1e-9;
+          const double now_s = static_cast<double>(last_t_ns) * 1e-9 + period_s;  // the next tick
+          auto spec = config::parse_fault_command(ctx.scenario, name, target, kind, c.params.data(), now_s, c.for_s);
+          spdlog::info("fault command {} from {}: {} {} at the next tick", name, c.sender.data(), kind, target);
+          faults.push_back(std::move(spec));
+          fault_state.push_back(0);
+        } catch (const config::ConfigError& e) {
+          why = e.what();
+        }
+      }
+      if (!why.empty()) {
+        ++fault_commands_rejected;
+        spdlog::warn("fault command {} from {} rejected: {}", name, c.sender.data(), why);
+        fault_event(msg::FaultEventKind::rejected, name, target, kind, why);
+      }
+    }
+  };
   uint64_t faults_injected = 0, fault_writes_failed = 0;
   auto write_all = [&](const config::FaultSpec& f, const std::vector<config::FaultWrite>& ws, bool answers) {
     for (const auto& w : ws) {
@@ -612,6 +653,7 @@ int run(node::NodeContext& ctx) {
   int64_t next_service = 0;
   while (!node::stop_requested() && !can_closed) {
     (void)ws.wait(std::chrono::milliseconds(10));
+    take_fault_commands();
     for (;;) {
       bool progressed = false;
       if (!have_wc && commands.take(wc)) {
@@ -683,6 +725,7 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("faults_injected", static_cast<double>(faults_injected));
   ctx.metrics.counter("fault_writes_failed", static_cast<double>(fault_writes_failed));
   ctx.metrics.counter("fault_events", static_cast<double>(fault_events_sent));
+  ctx.metrics.counter("fault_commands_rejected", static_cast<double>(fault_commands_rejected));
   ctx.metrics.counter("device_restarts", static_cast<double>(restarts));
   return can_closed ? 1 : 0;
 }

@@ -7,6 +7,9 @@
 #include "nodes/common/scenario.hpp"
 #include "nodes/common/yaml_reader.hpp"
 
+#include <yaml-cpp/yaml.h>
+#include <algorithm>
+
 namespace hil::config {
 
 const std::vector<std::string>& fault_kinds() {
@@ -39,16 +42,18 @@ double param(const YamlReader& params, const std::string& key, double def, doubl
   const double x = v.as_double();
   const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
   if (!ok) {
-    throw v.error(key + " must be in " + std::string(lo_open ? "(" : "[") + std::to_string(lo).substr(0, 8) + ", " +
-                  std::to_string(hi).substr(0, 8) + (hi_open ? ")" : "]") + unit + ", got " + std::to_string(x));
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s must be in %s%g, %g%s%s, got %g", key.c_str(), lo_open ? "(" : "[", lo, hi,
+                  hi_open ? ")" : "]", unit.c_str(), x);
+    throw v.error(buf);
   }
   return x;
 }
 
 }  // namespace
 
-// Called by load_scenario once the nodes and the duration are known.
-void parse_faults(const YamlReader& list, Scenario& s) {
+std::vector<FaultSpec> parse_faults(const YamlReader& list, const Scenario& s) {
+  std::vector<FaultSpec> out;
   std::set<std::string> names;
   for (const auto& f : list.elements()) {
     f.check_keys({"name", "target", "kind", "at_s", "until_s", "params"});
@@ -204,7 +209,41 @@ void parse_faults(const YamlReader& list, Scenario& s) {
                        " = " + std::to_string(w.value);
     }
     spec.describe += " on node " + hex(spec.node_id, 2);
-    s.faults.push_back(std::move(spec));
+    out.push_back(std::move(spec));
+  }
+  return out;
+}
+
+FaultSpec parse_fault_command(const Scenario& s, const std::string& name, const std::string& target,
+                              const std::string& kind, const std::string& params_yaml, double at_s, double for_s) {
+  if (!std::isfinite(for_s) || for_s < 0) throw ConfigError("fault command: --for must be >= 0 s");
+  YAML::Node entry;
+  entry["name"] = name;
+  entry["target"] = target;
+  entry["kind"] = kind;
+  entry["at_s"] = at_s;
+  if (for_s > 0) entry["until_s"] = std::min(at_s + for_s, s.duration_s);
+  if (!params_yaml.empty()) {
+    try {
+      entry["params"] = YAML::Load(params_yaml);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError("fault command: params '" + params_yaml + "': YAML syntax error: " + e.msg);
+    }
+  }
+  YAML::Node list;
+  list.push_back(entry);
+  try {
+    auto specs = parse_faults(YamlReader(list, "fault command", "faults"), s);
+    return std::move(specs.front());
+  } catch (const ConfigError& e) {
+    // "fault command:N: key 'faults[0].x': reason" -> "key 'x': reason"
+    std::string why = e.what();
+    if (why.rfind("fault command:", 0) == 0) {
+      if (const auto colon = why.find(": "); colon != std::string::npos) why.erase(0, colon + 2);
+    }
+    if (const auto at = why.find("faults[0]."); at != std::string::npos) why.erase(at, 10);
+    if (const auto at = why.find("'faults[0]'"); at != std::string::npos) why.replace(at, 11, "'fault'");
+    throw ConfigError(why);
   }
 }
 

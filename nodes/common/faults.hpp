@@ -61,4 +61,18 @@ struct FaultSpec {
 /// Every catalogue kind, for error messages and --help.
 [[nodiscard]] const std::vector<std::string>& fault_kinds();
 
+struct Scenario;
+class YamlReader;
+
+/// Parses and resolves a `faults:` list against the scenario's devices, duration and rates.
+/// Throws ConfigError naming the file, line and key of the first bad entry.
+[[nodiscard]] std::vector<FaultSpec> parse_faults(const YamlReader& list, const Scenario& s);
+
+/// A live fault command (`hil fault inject`), checked exactly as a scenario's fault would be,
+/// to be injected at sim time `at_s` and cleared `for_s` later (0: stays). `params_yaml` is a
+/// YAML flow mapping ("{factor: 5}") or empty. Throws ConfigError with the reason.
+[[nodiscard]] FaultSpec parse_fault_command(const Scenario& s, const std::string& name, const std::string& target,
+                                            const std::string& kind, const std::string& params_yaml, double at_s,
+                                            double for_s);
+
 }  // namespace hil::config

@@ -283,8 +283,6 @@ void check_name(const YamlReader& v) {
 
 }  // namespace
 
-void parse_faults(const YamlReader& list, Scenario& s);  // faults.cpp
-
 Scenario load_scenario(const std::filesystem::path& file) {
   const YamlReader root = YamlReader::load_file(file);
   root.check_keys({"scenario", "description", "spacecraft", "duration_s", "time", "can", "initial_state",
@@ -567,7 +565,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     }
   }
 
-  if (auto faults = root.find("faults")) parse_faults(*faults, s);
+  if (auto faults = root.find("faults")) s.faults = parse_faults(*faults, s);
 
   if (auto crit = root.find("criteria")) {
     for (const auto& c : crit->elements()) {

@@ -7,6 +7,8 @@
 #include <iostream>
 
 #include "nodes/hil/bench.hpp"
+#include "nodes/hil/fault_tool.hpp"
+#include "nodes/common/faults.hpp"
 #include "nodes/hil/can_tool.hpp"
 #include "nodes/hil/compare.hpp"
 #include "nodes/hil/run_scenario.hpp"
@@ -107,6 +109,31 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 60000))
       ->capture_default_str();
 
+  auto* cmd_fault = app.add_subcommand("fault", "Faults against a running bench");
+  cmd_fault->require_subcommand(1);
+  hil::launcher::FaultInjectOptions inject;
+  std::string kinds;
+  for (const auto& k : hil::config::fault_kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
+  auto* cmd_inject = cmd_fault->add_subcommand(
+      "inject", "Inject a fault now, over DDS: the CAN gateway that owns TARGET checks it as it would a "
+                "scenario's fault and injects it at the next tick, or rejects it with the reason and does "
+                "nothing. Exit 0 injected, 1 rejected or no answer, 2 bad input.");
+  cmd_inject->add_option("target", inject.target, "Device as the scenario names it (wheel, thruster or joint)")->required();
+  cmd_inject->add_option("kind", inject.kind, "Fault kind: " + kinds)->required();
+  cmd_inject->add_option("--param", inject.params, "KEY=VALUE parameter of the kind (repeat), e.g. factor=5");
+  cmd_inject->add_option("--for", inject.for_s, "Clear it after this many sim seconds (0: it stays)")
+      ->check(CLI::Range(0.0, 1e9))
+      ->capture_default_str();
+  cmd_inject->add_option("--name", inject.name, "Fault name in the events and the summary (default live-PID)");
+  cmd_inject->add_option("--domain", inject.domain, "DDS domain of the running bench (0-232)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd_inject->add_option("--scenario", inject.scenario, "Check against this scenario before sending")
+      ->check(CLI::ExistingFile);
+  cmd_inject->add_option("--timeout", inject.timeout_s, "Wait this long for the bench's answer [s]")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -120,6 +147,7 @@ int main(int argc, char** argv) {
 
   if (*cmd_run) return hil::launcher::run_scenario(run);
   if (*cmd_bench) return hil::launcher::run_bench(bench);
+  if (*cmd_inject) return hil::launcher::run_fault_inject(inject);
   if (*cmd_sdo) {
     sdo.write = sdo_op == "write";
     if (*value_opt) sdo.value = sdo_value;

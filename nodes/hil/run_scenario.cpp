@@ -479,9 +479,22 @@ int run_scenario(const RunOptions& opts) {
                               {"fault", text(e.fault)}, {"target", text(e.target)}, {"kind", text(e.kind)},
                               {"message", text(e.message)}});
     }
-    for (const auto& f : sc.faults) {
+    // The scenario's faults, then the live ones (`hil fault inject`) in the order they came.
+    struct Planned {
+      std::string name, kind, target, device;
+      std::optional<double> at_s;
+    };
+    std::vector<Planned> planned;
+    for (const auto& f : sc.faults) planned.push_back({f.name, f.kind, f.target, f.device, f.at_s});
+    for (const auto& e : fault_log) {
+      if (e.what != msg::FaultEventKind::injected && e.what != msg::FaultEventKind::rejected) continue;
+      const std::string n = text(e.fault);
+      if (n.empty() || std::any_of(planned.begin(), planned.end(), [&](const Planned& p) { return p.name == n; })) continue;
+      planned.push_back({n, text(e.kind), text(e.target), text(e.target), std::nullopt});
+    }
+    for (const auto& f : planned) {
       nlohmann::json row{{"fault", f.name}, {"kind", f.kind}, {"target", f.target}, {"device", f.device},
-                         {"planned_at_s", f.at_s}};
+                         {"planned_at_s", f.at_s ? nlohmann::json(*f.at_s) : nlohmann::json("live")}};
       const msg::FaultEvent* inj = nullptr;
       for (const auto& e : fault_log) {
         if (text(e.fault) != f.name) continue;
