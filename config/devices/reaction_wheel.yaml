@@ -106,3 +106,25 @@ model:
   # [s] current demand above the current limit tolerated this long before EMCY 0x2310
   # (continuous over-current). Drives trip continuous over-current after 0.1-1 s; 0.2 s.
   overcurrent_time_s: 0.2
+  # --- Faults (object 0x2203, injected by SDO; see nodes/rw_driver/README.md) ---------------
+  # [s] time constant of a seized rotor's stop (0x2203 sub1): the bearing's lock torque takes
+  # the rotor from w to w exp(-dt/tau) per SYNC period dt, whatever the motor does. 20 ms: from
+  # 628 rad/s the rotor is below 4.2 rad/s (e^-5) 0.1 s after the seizure and reads 0 (below
+  # 0.005 rad/s) after 0.24 s; a 0.05 kg m^2 rotor at full speed dumps its 31 N m s into the body within
+  # ~0.1 s, the impulse that makes a seizure the severe fault it is. Unconditionally stable at
+  # any SYNC period (see reaction_wheel_model.hpp, step 6).
+  seizure_time_constant_s: 0.02
+  # Stall detection (EMCY 0x7121 "motor blocked"): a demand above stall_torque_Nm while the
+  # measured speed stays below stall_speed_rad_s for stall_time_s. 0.01 rad/s = one tachometer
+  # step: "stalled" reads 0, |w| < 0.005 rad/s. No healthy rotor of the spacecraft files
+  # (0.01..0.05 kg m^2) stays in that band under more than 0.01 N m for 0.1 s: the heaviest
+  # crosses its 0.01 rad/s width in 0.01 x 0.05 / 0.0097 = 0.05 s (friction at rest is faded
+  # to ~3e-5 N m), half the stall time, and from rest it leaves it within 0.1 s despite the
+  # 15 ms torque lag; 0.01 N m is 10 % of the 0.1 N m wheels' rating (5 % of 0.2 N m), 30x the
+  # bearing friction a controller holding a wheel near rest would command. A seized rotor under
+  # more than 0.01 N m is flagged ~0.1 s after it stopped; under less (a rate-damping law with
+  # small rates) the drive cannot tell it from a slow wheel and raises nothing.
+  stall_torque_Nm: 0.01
+  stall_speed_rad_s: 0.01
+  # [s] a stall lasting this long raises 0x7121: 100 ms (at a 10 Hz SYNC: one full period).
+  stall_time_s: 0.1

@@ -2,6 +2,8 @@
 
 #include "nodes/common/heap_watch.hpp"
 
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 #include "bus/canopen/eds.hpp"
@@ -69,42 +71,85 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
                node.od().get<uint16_t>(0x1017, 0).value_or(0));
 
   uint64_t tick = 0, rejected = 0, mismatches = 0, rx_errors = 0, stopped_syncs = 0;
+  uint64_t off_syncs = 0, off_frames = 0;
+  DevicePower power(node, model_);
   int rc = 0;
   can::RxFrame rx{};
+  // The supply switch (DevicePower): takes the model's power-cut request, powers up when the
+  // cut is over; logs the transitions. Returns whether the device is powered.
+  auto update_power = [&](int64_t now) {
+    const bool was_on = power.on();
+    const bool on = power.update(now);
+    if (on != was_on) {
+      heap::Pause pause;  // the injected fault's log, not the loop's own work
+      if (on) {
+        spdlog::info("CANopen node {} powered up again after a power cut: boot-up, pre-operational",
+                     node.node_id());
+      } else {
+        spdlog::warn("CANopen node {} power cut for {} ms: silent until it powers up again",
+                     node.node_id(), (power.on_at_ns() - now) / 1'000'000);
+      }
+    }
+    return on;
+  };
+  // One SYNC as a tick: the plant's inputs, the physics (through the node when powered),
+  // the effect.
+  auto run_sync = [&](const can_frame& f, int64_t now, bool on) {
+    const auto counter = canopen::decode_sync(f, sync_id);
+    if (!counter) {
+      // A malformed SYNC is no tick; the node counts it (and may raise 0x8240).
+      ctx_.health->count_warning();
+      if (rejected++ < 20) spdlog::warn("malformed SYNC dlc {}", f.can_dlc);
+      if (on) (void)node.on_frame(f, now);
+      return;
+    }
+    if (*counter != 0 && *counter != sync_counter_for_tick(tick) && mismatches++ < 10) {
+      spdlog::warn("SYNC counter {} does not match tick {}", *counter, tick);
+    }
+    if (before_sync) before_sync(tick);
+    if (on) {
+      model_.begin_sync(tick);
+      (void)node.on_frame(f, now);
+      if (!model_.synced()) {
+        ++stopped_syncs;
+        model_.step(tick, false, now);
+      }
+      if (update_power(now)) {
+        drain();
+      } else {
+        (void)power.discard_tx();
+      }
+    } else {
+      ++off_syncs;
+      power.sync_while_off(tick, now);
+      (void)power.discard_tx();
+    }
+    if (after_sync) after_sync(tick);
+    if (++tick == 2) heap::watch_this_thread();  // warmed up: no heap from here on
+  };
   while (!stop_requested()) {
-    const can::Status st = can_->receive(rx, 5);
+    // While the supply is cut, wake in time for the power-up.
+    int timeout_ms = 5;
+    if (!power.on()) {
+      const int64_t left = power.on_at_ns() - monotonic_ns();
+      timeout_ms = static_cast<int>(std::clamp<int64_t>((left + 999'999) / 1'000'000, 0, 5));
+    }
+    const can::Status st = can_->receive(rx, timeout_ms);
     const int64_t now = monotonic_ns();
     if (st == can::Status::closed) {
       spdlog::error("CAN channel {} closed", can_->name());
       rc = 1;
       break;
     }
+    const bool on = power.on();
     if (st == can::Status::ok) {
       const can_frame& f = rx.frame;
       const bool is_sync = (f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) == 0 &&
                            (f.can_id & CAN_SFF_MASK) == sync_id;
       if (is_sync) {
-        const auto counter = canopen::decode_sync(f, sync_id);
-        if (!counter) {
-          // A malformed SYNC is no tick; the node counts it (and may raise 0x8240).
-          ctx_.health->count_warning();
-          if (rejected++ < 20) spdlog::warn("malformed SYNC dlc {}", f.can_dlc);
-          (void)node.on_frame(f, now);
-        } else {
-          if (*counter != 0 && *counter != sync_counter_for_tick(tick) && mismatches++ < 10) {
-            spdlog::warn("SYNC counter {} does not match tick {}", *counter, tick);
-          }
-          if (before_sync) before_sync(tick);
-          model_.begin_sync(tick);
-          (void)node.on_frame(f, now);
-          if (!model_.synced()) {
-            ++stopped_syncs;
-            model_.step(tick, false, now);
-          }
-          drain();
-          if (after_sync) after_sync(tick);
-          if (++tick == 2) heap::watch_this_thread();  // warmed up: no heap from here on
-        }
+        run_sync(f, now, on);
+      } else if (!on) {
+        ++off_frames;  // a dead device hears nothing
       } else if (node.on_frame(f, now) == canopen::RxResult::rejected) {
         ctx_.health->count_warning();
         if (rejected++ < 20) {
@@ -115,8 +160,13 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       ++rx_errors;
       ctx_.health->count_error();
     }
-    node.on_tick(monotonic_ns());
-    drain();
+    const int64_t t = monotonic_ns();
+    if (update_power(t)) {
+      node.on_tick(t);
+      drain();
+    } else {
+      (void)power.discard_tx();
+    }
   }
   heap::unwatch_this_thread();
   const auto& c = node.counters();
@@ -142,6 +192,11 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   m.counter("sdo_aborts_sent", static_cast<double>(s.aborts_sent));
   m.counter("emcy_sent", static_cast<double>(node.emcy().sent()));
   m.counter("tx_queue_dropped", static_cast<double>(node.tx().dropped()));
+  m.counter("power_cuts", static_cast<double>(power.cuts()));
+  m.counter("power_cycles", static_cast<double>(power.cycles()));
+  m.counter("syncs_while_powered_off", static_cast<double>(off_syncs));
+  m.counter("frames_ignored_while_powered_off", static_cast<double>(off_frames));
+  m.counter("frames_dropped_by_power_cut", static_cast<double>(power.dropped()));
   return rc;
 }
 

@@ -13,6 +13,17 @@
 /// stopped (NMT) the model still steps (see device_model.hpp), so the plant gets an effect for
 /// every tick.
 ///
+/// Power cuts (the generic "power off" fault, DevicePower in device_model.hpp): when the model
+/// asks for one (DeviceModel::request_power_off, e.g. on an SDO write to its fault object), the
+/// device goes dead at once: no frame leaves it (the pending answer to that write included, no
+/// heartbeat, TPDO or EMCY, nothing on the redundant bus), received frames other than SYNC are
+/// dropped, and every SYNC still numbers a tick, runs the hooks and steps the model with
+/// enabled = false and powered() false (the physics goes on, the plant gets an effect for
+/// every tick). When the requested wall time is over, the node reboots as at power-on (reset
+/// node: dictionary defaults, boot-up message, pre-operational; the gateway starts it again).
+/// Counted in the metrics: power_cuts, power_cycles, syncs_while_powered_off,
+/// frames_ignored_while_powered_off, frames_dropped_by_power_cut.
+///
 /// With a redundant bus (--can-redundant, scenario can.redundant) every heartbeat also goes out
 /// on it, so the gateway knows the device is reachable there (ECSS-E-ST-50-15C bus monitoring);
 /// the traffic stays on the nominal bus.

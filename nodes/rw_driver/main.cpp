@@ -1,8 +1,8 @@
 // hil-rw-driver: one emulated reaction wheel on the CAN bus (one process per node id), a
 // CANopen device built from config/devices/reaction_wheel.eds with the drive physics of
-// ReactionWheelModel (parameters: the device profile's `model:`, wheel size from the spacecraft
-// file). CAN side: NMT, heartbeat, SDO, RPDO torque command, TPDO telemetry after each SYNC,
-// EMCY. Physical side (DDS): the rotor speed from the plant's truth in, the net torque the drive
+// ReactionWheelModel (parameters: the device profile's `model:`, wheel size and rotor inertia
+// from the spacecraft file). CAN side: NMT, heartbeat, SDO, RPDO torque command, TPDO telemetry
+// after each SYNC, EMCY, fault injection (0x2203, power cuts through the device runtime). Physical side (DDS): the rotor speed from the plant's truth in, the net torque the drive
 // puts on the rotor out (WheelEffect).
 #include <spdlog/spdlog.h>
 
@@ -25,6 +25,7 @@ int run(node::NodeContext& ctx) {
   auto params = rw_driver::load_reaction_wheel_params(profile.model_node());
   params.max_torque_Nm = wheel.max_torque_Nm;
   params.max_speed_rad_s = wheel.max_speed_rad_s;
+  params.rotor_inertia_kg_m2 = wheel.inertia_kg_m2;
   rw_driver::ReactionWheelModel model(params, static_cast<double>(period) * 1e-9);
   node::CanopenDevice dev(ctx, profile.eds, p.node_id, model);
   model.configure();
@@ -55,6 +56,15 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("overspeed_emcys", static_cast<double>(c.overspeed_emcys));
   ctx.metrics.counter("overcurrent_emcys", static_cast<double>(c.overcurrent_emcys));
   ctx.metrics.counter("overtemperature_emcys", static_cast<double>(c.overtemperature_emcys));
+  ctx.metrics.counter("stall_emcys", static_cast<double>(c.stall_emcys));
+  // Faults injected through 0x2203 (the runtime counts the power cuts and cycles themselves).
+  ctx.metrics.counter("faults_injected", static_cast<double>(c.faults_injected));
+  ctx.metrics.counter("fault_seized", static_cast<double>(c.fault_seized));
+  ctx.metrics.counter("fault_friction", static_cast<double>(c.fault_friction));
+  ctx.metrics.counter("fault_torque", static_cast<double>(c.fault_torque));
+  ctx.metrics.counter("fault_tach_stuck", static_cast<double>(c.fault_tach_stuck));
+  ctx.metrics.counter("fault_power_off", static_cast<double>(c.fault_power_off));
+  ctx.metrics.counter("seized_syncs", static_cast<double>(c.seized_syncs));
   ctx.metrics.counter("stale_truth", static_cast<double>(truth.stale()));
   ctx.metrics.counter("final_temperature_C", model.temperature_C());
   return rc;

@@ -25,7 +25,7 @@ struct Field {
 };
 
 // The yaml keys (the two spacecraft fields are not among them).
-constexpr std::array<Field, 19> kFields{{
+constexpr std::array<Field, 23> kFields{{
     {"torque_constant_Nm_A", &ReactionWheelParams::torque_constant_Nm_A, 0.0, 1.0, true},
     {"max_current_A", &ReactionWheelParams::max_current_A, 0.0, 30.0, true},
     {"winding_resistance_ohm", &ReactionWheelParams::winding_resistance_ohm, 0.0, 100.0, true},
@@ -47,6 +47,10 @@ constexpr std::array<Field, 19> kFields{{
      false},
     {"overspeed_factor", &ReactionWheelParams::overspeed_factor, 1.0, 2.0, false},
     {"overcurrent_time_s", &ReactionWheelParams::overcurrent_time_s, 0.0, 10.0, false},
+    {"seizure_time_constant_s", &ReactionWheelParams::seizure_time_constant_s, 0.001, 1.0, false},
+    {"stall_torque_Nm", &ReactionWheelParams::stall_torque_Nm, 0.0, 1.0, true},
+    {"stall_speed_rad_s", &ReactionWheelParams::stall_speed_rad_s, 0.0, 10.0, true},
+    {"stall_time_s", &ReactionWheelParams::stall_time_s, 0.0, 10.0, false},
 }};
 
 bool in_range(const Field& f, double v) {
@@ -104,6 +108,11 @@ void validate_reaction_wheel_params(const ReactionWheelParams& p) {
                                 std::to_string(p.max_speed_rad_s) +
                                 " outside (0, 1000] (0x2201 limits)");
   }
+  if (!(std::isfinite(p.rotor_inertia_kg_m2) && p.rotor_inertia_kg_m2 > 0.0 &&
+        p.rotor_inertia_kg_m2 <= 100.0)) {
+    throw std::invalid_argument("reaction wheel rotor_inertia_kg_m2 " +
+                                std::to_string(p.rotor_inertia_kg_m2) + " outside (0, 100]");
+  }
   for (const Field& f : kFields) {
     const double v = p.*f.member;
     if (!in_range(f, v)) {
@@ -147,6 +156,10 @@ ReactionWheelModel::ReactionWheelModel(const ReactionWheelParams& p, double cont
   thermal_a_ = std::exp(-dt_ / (p_.thermal_resistance_K_W * p_.thermal_capacity_J_K));
   // Smallest n with n dt > t_oc (the 1e-9 keeps 0.05 / 0.01 from landing on 4.999...).
   overcurrent_periods_ = static_cast<uint64_t>(std::floor(p_.overcurrent_time_s / dt_ + 1e-9)) + 1;
+  seize_a_ = std::exp(-dt_ / p_.seizure_time_constant_s);
+  // Periods covering the stall time (the 1e-9 keeps 0.1 / 0.02 from landing on 5.000...1).
+  stall_periods_ = std::max<uint64_t>(
+      1, static_cast<uint64_t>(std::ceil(p_.stall_time_s / dt_ - 1e-9)));
 }
 
 void ReactionWheelModel::configure() {
@@ -167,16 +180,29 @@ void ReactionWheelModel::configure() {
                                           {rw_od::kMaxTorque, 4},
                                           {rw_od::kMaxSpeed, 4},
                                           {0x1001, 1}}};
-  for (const Need& n : kNeeded) {
-    const canopen::SubObject* s = node().od().find(n.index, 0);
-    if (s == nullptr || s->size() != n.size) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%04X", n.index);
+  auto need = [&](uint16_t index, uint8_t sub, std::size_t size) {
+    const canopen::SubObject* s = node().od().find(index, sub);
+    if (s == nullptr || s->size() != size) {
+      char hex[16];
+      if (sub == 0) {
+        std::snprintf(hex, sizeof hex, "0x%04X", index);
+      } else {
+        std::snprintf(hex, sizeof hex, "0x%04Xsub%u", index, static_cast<unsigned>(sub));
+      }
       throw std::invalid_argument(
           std::string("reaction wheel model: object ") + hex +
           (s == nullptr ? " missing from the dictionary" : " has another size than the EDS's"));
     }
-  }
+  };
+  for (const Need& n : kNeeded) need(n.index, 0, n.size);
+  need(rw_od::kFaultInjection, rw_od::kFaultSeized, 1);
+  need(rw_od::kFaultInjection, rw_od::kFaultFriction, 2);
+  need(rw_od::kFaultInjection, rw_od::kFaultTorque, 2);
+  need(rw_od::kFaultInjection, rw_od::kFaultTachStuck, 1);
+  need(rw_od::kFaultInjection, rw_od::kFaultPowerOff, 4);
+  node().od().set_write_hook(rw_od::kFaultInjection, [this](const canopen::WriteRequest& r) {
+    return on_fault_write(r);
+  });
   max_torque_raw_ = saturate_round<int32_t>(p_.max_torque_Nm * 1e6);
   max_speed_raw_ = saturate_round<int32_t>(p_.max_speed_rad_s * 1e3);
   if (node().od().set<int32_t>(rw_od::kMaxTorque, 0, max_torque_raw_) != canopen::AbortCode::none) {
@@ -190,7 +216,90 @@ void ReactionWheelModel::configure() {
   }
   configured_ = true;
   speed_meas_rad_s_ = quantise(rotor_speed_rad_s_, p_.tach_resolution_rad_s);
+  write_faults();
   write_measured();
+}
+
+void ReactionWheelModel::write_faults() noexcept {
+  canopen::ObjectDictionary& od = node().od();
+  (void)od.set<uint8_t>(rw_od::kFaultInjection, rw_od::kFaultSeized, seized_ ? 1 : 0);
+  (void)od.set<uint16_t>(rw_od::kFaultInjection, rw_od::kFaultFriction, friction_permille_);
+  (void)od.set<uint16_t>(rw_od::kFaultInjection, rw_od::kFaultTorque, torque_permille_);
+  (void)od.set<uint8_t>(rw_od::kFaultInjection, rw_od::kFaultTachStuck, tach_stuck_ ? 1 : 0);
+}
+
+void ReactionWheelModel::read_faults() noexcept {
+  const canopen::ObjectDictionary& od = node().od();
+  seized_ = od.get<uint8_t>(rw_od::kFaultInjection, rw_od::kFaultSeized).value_or(0) != 0;
+  // The EDS limits bound SDO writes; the clamps guard a dictionary without them.
+  friction_permille_ = std::min<uint16_t>(
+      od.get<uint16_t>(rw_od::kFaultInjection, rw_od::kFaultFriction).value_or(1000), 60000);
+  torque_permille_ = std::min<uint16_t>(
+      od.get<uint16_t>(rw_od::kFaultInjection, rw_od::kFaultTorque).value_or(1000), 1000);
+  const bool stuck =
+      od.get<uint8_t>(rw_od::kFaultInjection, rw_od::kFaultTachStuck).value_or(0) != 0;
+  // Frozen at what 0x2100 held when it was set: the previous period's reading.
+  if (stuck && !tach_stuck_) tach_frozen_rad_s_ = speed_meas_rad_s_;
+  tach_stuck_ = stuck;
+}
+
+canopen::AbortCode ReactionWheelModel::on_fault_write(const canopen::WriteRequest& r) noexcept {
+  // Already length- and range-checked by the dictionary (EDS limits).
+  const uint32_t v = canopen::detail::load_le(r.data);
+  const canopen::SubObject* cur = node().od().find(r.index, r.sub);
+  const uint32_t old = cur != nullptr ? cur->as_u32() : 0;
+  auto injected = [&](uint64_t& kind) {
+    ++kind;
+    ++counters_.faults_injected;
+  };
+  switch (r.sub) {
+    case rw_od::kFaultSeized:
+      if (v != 0 && old == 0) injected(counters_.fault_seized);
+      break;
+    case rw_od::kFaultFriction:
+      if (v != 1000 && v != old) injected(counters_.fault_friction);
+      break;
+    case rw_od::kFaultTorque:
+      if (v != 1000 && v != old) injected(counters_.fault_torque);
+      break;
+    case rw_od::kFaultTachStuck:
+      if (v != 0 && old == 0) injected(counters_.fault_tach_stuck);
+      break;
+    case rw_od::kFaultPowerOff:
+      if (v != 0) {
+        injected(counters_.fault_power_off);
+        request_power_off(static_cast<int64_t>(v) * 1'000'000);
+      }
+      break;
+    default:
+      break;
+  }
+  return canopen::AbortCode::none;
+}
+
+void ReactionWheelModel::on_power(bool on, int64_t /*now_ns*/) noexcept {
+  if (!on) {
+    stall_armed_ = false;
+    stall_run_ = 0;
+    return;
+  }
+  // Power-up: the electronics start from scratch and the power cycle clears the injected
+  // faults; Node::boot follows (reset node: on_reset writes this state into the dictionary).
+  ++counters_.power_ups;
+  seized_ = false;
+  friction_permille_ = 1000;
+  torque_permille_ = 1000;
+  tach_stuck_ = false;
+  tach_frozen_rad_s_ = 0.0;
+  motor_state_Nm_ = 0.0;
+  integral_Nm_ = 0.0;
+  speed_loop_active_ = false;
+  overcurrent_run_ = 0;
+  stall_armed_ = false;
+  stall_run_ = 0;
+  derating_ = temperature_C_ > p_.overtemperature_C;
+  current_A_ = 0.0;
+  speed_meas_rad_s_ = quantise(rotor_speed_rad_s_, p_.tach_resolution_rad_s);
 }
 
 void ReactionWheelModel::set_rotor_speed(double w_rad_s) noexcept {
@@ -224,21 +333,30 @@ void ReactionWheelModel::on_reset(canopen::NmtCommand which, int64_t /*now_ns*/)
   // The producer forgot every active error: forget the latches so that a condition still
   // present is raised again at the next step.
   overspeed_latched_ = overcurrent_latched_ = overtemperature_latched_ = false;
+  stall_latched_ = false;
   integral_Nm_ = 0.0;
   speed_loop_active_ = false;
   overcurrent_run_ = 0;
+  stall_armed_ = false;
+  stall_run_ = 0;
   saturation_count_ = 0;
   last_error_register_ = 0;
   status_ = 0;
-  if (configured_) write_measured();
+  if (configured_) {
+    write_faults();  // physical: they survive the reset (the stack restored the defaults)
+    write_measured();
+  }
 }
 
 void ReactionWheelModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) noexcept {
   canopen::ObjectDictionary& od = node().od();
   ++counters_.syncs;
+  const bool on = powered();
+  if (on) read_faults();  // off: the dictionary is dead, the faults in effect stay
+  if (seized_) ++counters_.seized_syncs;
 
   const double w = rotor_speed_rad_s_;
-  const double w_meas = quantise(w, p_.tach_resolution_rad_s);
+  const double w_meas = tach_stuck_ ? tach_frozen_rad_s_ : quantise(w, p_.tach_resolution_rad_s);
   // Object units to SI by division: 100000 / 1e6 is exactly the double nearest 0.1.
   const double tau_max = od.get<int32_t>(rw_od::kMaxTorque, 0).value_or(max_torque_raw_) / 1e6;
   const double w_max = od.get<int32_t>(rw_od::kMaxSpeed, 0).value_or(max_speed_raw_) / 1e3;
@@ -250,7 +368,7 @@ void ReactionWheelModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) n
   bool torque_limited = false;
   bool speed_limited = false;
   bool current_limited = false;
-  if (enabled) {
+  if (enabled && on) {
     const bool speed_mode = od.get<uint8_t>(rw_od::kControlMode, 0).value_or(0) == 1;
     double r = 0.0;
     double e = 0.0;
@@ -284,7 +402,11 @@ void ReactionWheelModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) n
       }
     }
   } else {
-    ++counters_.disabled_syncs;
+    if (on) {
+      ++counters_.disabled_syncs;
+    } else {
+      ++counters_.powered_off_syncs;
+    }
     speed_loop_active_ = false;
     integral_Nm_ = 0.0;
   }
@@ -297,19 +419,39 @@ void ReactionWheelModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) n
     ++saturation_count_;
   }
 
-  // Motor torque lag, exact over the period.
-  const double delta = motor_state_Nm_ - d;
-  const double x_mean = d + delta * lag_mean_;
-  const double x2_mean = d * d + 2.0 * d * delta * lag_mean_ + delta * delta * lag_sq_;
-  motor_state_Nm_ = d + delta * lag_a_;
+  // Motor torque lag, exact over the period; no supply: no current, no torque at once.
+  double x_mean = 0.0;
+  double x2_mean = 0.0;
+  if (on) {
+    const double delta = motor_state_Nm_ - d;
+    x_mean = d + delta * lag_mean_;
+    x2_mean = d * d + 2.0 * d * delta * lag_mean_ + delta * delta * lag_sq_;
+    motor_state_Nm_ = d + delta * lag_a_;
+  } else {
+    motor_state_Nm_ = 0.0;
+  }
+  // What reaches the rotor (torque loss).
+  const double y = x_mean * (torque_permille_ / 1000.0);
 
-  // Bearing friction at the true speed.
-  const double f = p_.coulomb_friction_Nm * std::tanh(w / p_.friction_smoothing_rad_s) +
-                   p_.viscous_friction_Nm_s_rad * w;
+  // Bearing: friction at the true speed, or the seized lock.
+  double f = 0.0;
+  double rotor = 0.0;
+  double w_bar = w;
+  if (seized_) {
+    const double lock = p_.rotor_inertia_kg_m2 * w * (1.0 - seize_a_) / dt_;
+    f = y + lock;
+    rotor = -lock;
+    w_bar = 0.5 * w * (1.0 + seize_a_);
+  } else {
+    const double k_f = friction_permille_ / 1000.0;
+    const double w_s = p_.friction_smoothing_rad_s * std::max(1.0, k_f);
+    f = k_f * (p_.coulomb_friction_Nm * std::tanh(w / w_s) + p_.viscous_friction_Nm_s_rad * w);
+    rotor = y - f;
+  }
 
   // Thermal node, exact for the period's mean power.
   const double p_cu = p_.winding_resistance_ohm * x2_mean / (kt * kt);
-  const double p_heat = p_cu + p_.friction_heat_fraction * f * w;
+  const double p_heat = p_cu + p_.friction_heat_fraction * std::max(0.0, f * w_bar);
   const double t_ss = p_.ambient_temperature_C + p_.thermal_resistance_K_W * p_heat;
   temperature_C_ = t_ss + (temperature_C_ - t_ss) * thermal_a_;
   if (temperature_C_ > p_.overtemperature_C) {
@@ -320,10 +462,12 @@ void ReactionWheelModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) n
 
   demand_Nm_ = d;
   motor_mean_Nm_ = x_mean;
+  delivered_Nm_ = y;
   friction_Nm_ = f;
-  rotor_torque_Nm_ = x_mean - f;
-  speed_meas_rad_s_ = w_meas;
+  rotor_torque_Nm_ = rotor;
   current_A_ = quantise(x_mean / kt, p_.current_resolution_A);
+  if (!on) return;  // dead electronics: nothing measured, written or raised
+  speed_meas_rad_s_ = w_meas;
 
   status_ = 0;
   if (enabled && !derating_) status_ |= kStatusReady;
@@ -356,6 +500,19 @@ void ReactionWheelModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) n
   if (derating_ && !overtemperature_latched_) ++counters_.overtemperature_emcys;
   (void)emcy_condition(derating_, overtemperature_latched_, kEmcyOverTemperature,
                        canopen::emcy::kRegTemperature, mfr, now_ns);
+
+  // Stall: the period that ended at this SYNC started slow under a high demand (armed) and
+  // ended slow too.
+  const bool slow = std::abs(w_meas) < p_.stall_speed_rad_s;
+  stall_run_ = stall_armed_ && slow ? stall_run_ + 1 : 0;
+  const bool stall = stall_run_ >= stall_periods_;
+  stall_armed_ = slow && std::abs(d) > p_.stall_torque_Nm;
+  mfr = {};
+  store_le16(mfr.data(), static_cast<uint16_t>(saturate_round<int16_t>(i_dem * 1e3)));
+  store_le16(mfr.data() + 2, static_cast<uint16_t>(saturate_round<int16_t>(w_meas * 1e3)));
+  if (stall && !stall_latched_) ++counters_.stall_emcys;
+  (void)emcy_condition(stall, stall_latched_, kEmcyMotorBlocked, canopen::emcy::kRegCurrent, mfr,
+                       now_ns);
 
   const uint16_t previous_status = od.get<uint16_t>(rw_od::kStatusWord, 0).value_or(0);
   write_measured();

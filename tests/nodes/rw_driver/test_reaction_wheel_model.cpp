@@ -8,8 +8,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bus/canopen/eds.hpp"
@@ -36,6 +38,7 @@ namespace {
 
 constexpr uint8_t kId = 0x11;
 constexpr double kTight = 1e-12;  // [relative] closed forms evaluated the same way
+constexpr double kTurning = 1.0;  // [rad/s] a rotor speed outside the stall band
 
 // Frame builders and the frame-exact comparison of the CANopen stack's own tests.
 using hil::canopen::test::F;
@@ -68,6 +71,11 @@ ReactionWheelParams base_params() {
   p.overtemperature_hysteresis_K = 10.0;
   p.overspeed_factor = 1.05;
   p.overcurrent_time_s = 0.2;
+  p.rotor_inertia_kg_m2 = 0.01;
+  p.seizure_time_constant_s = 0.02;
+  p.stall_torque_Nm = 0.01;
+  p.stall_speed_rad_s = 0.01;
+  p.stall_time_s = 0.1;
   return p;
 }
 
@@ -95,17 +103,74 @@ struct Rig {
     while (node.tx().pop(f)) v.push_back(f);
     return v;
   }
-  void nmt(uint8_t cmd) { (void)node.on_frame(F(0x000, {cmd, kId}), now); }
+  /// NMT command to this node; its frames (boot-up) stay queued.
+  void nmt(uint8_t cmd) {
+    if (power.on()) (void)node.on_frame(F(0x000, {cmd, kId}), now);
+  }
   void start() { nmt(0x01); }
   /// One SYNC with the plant's rotor speed `w`: SYNC frame, and step(false) if the node
   /// did not process it (stopped).
   void sync(double w) {
-    ++tick;
     now += static_cast<int64_t>(dt_s * 1e9);
+    sync_now(w);
+  }
+  /// The SYNC at `now`, as the device runtime handles it (nodes/common/canopen_device.cpp):
+  /// through the node when powered, the physics alone while the supply is cut.
+  void sync_now(double w) {
+    ++tick;
     model.set_rotor_speed(w);
-    model.begin_sync(tick);
-    (void)node.on_frame(F(0x080, {}), now);
-    if (!model.synced()) model.step(tick, false, now);
+    if (power.on()) {
+      model.begin_sync(tick);
+      (void)node.on_frame(F(0x080, {}), now);
+      if (!model.synced()) model.step(tick, false, now);
+      if (!power.update(now)) (void)power.discard_tx();
+    } else {
+      power.sync_while_off(tick, now);
+      (void)power.discard_tx();
+    }
+  }
+  /// Any other frame at `now`, as the runtime gives it to the node (a dead device drops it).
+  /// Returns what the device sent.
+  std::vector<can_frame> frame(const can_frame& f) {
+    if (!power.on()) return {};
+    (void)node.on_frame(f, now);
+    if (!power.update(now)) (void)power.discard_tx();
+    return drain();
+  }
+  /// Expedited SDO download of `size` bytes (1, 2, 4) of `v`; returns the device's frames.
+  std::vector<can_frame> sdo_write(uint16_t index, uint8_t sub, uint32_t v, int size) {
+    const uint8_t cmd = size == 1 ? 0x2F : size == 2 ? 0x2B : 0x23;
+    return frame(F(0x600 + kId, {cmd, static_cast<uint8_t>(index), static_cast<uint8_t>(index >> 8),
+                                 sub, static_cast<uint8_t>(v), static_cast<uint8_t>(v >> 8),
+                                 static_cast<uint8_t>(v >> 16), static_cast<uint8_t>(v >> 24)}));
+  }
+  /// Expedited SDO upload; returns the device's frames.
+  std::vector<can_frame> sdo_read(uint16_t index, uint8_t sub) {
+    return frame(F(0x600 + kId, {0x40, static_cast<uint8_t>(index),
+                                 static_cast<uint8_t>(index >> 8), sub, 0, 0, 0, 0}));
+  }
+  /// Runs `ms` of the runtime's loop in 1 ms steps: the node's timers (heartbeat, TPDO event
+  /// timers) every ms, a SYNC every control period (plant speed from `plant`, which may
+  /// integrate the rotor), the supply switch after each. Appends the frames sent, with their
+  /// time, to `out`.
+  template <typename Plant>
+  void run_ms(int ms, Plant&& plant, std::vector<std::pair<int64_t, can_frame>>& out) {
+    const auto period = static_cast<int64_t>(dt_s * 1e9);
+    if (next_sync_ns == 0) next_sync_ns = now + period;
+    for (int i = 0; i < ms; ++i) {
+      now += 1'000'000;
+      if (now >= next_sync_ns) {
+        next_sync_ns += period;
+        sync_now(plant());
+        for (const can_frame& f : drain()) out.emplace_back(now, f);
+      }
+      if (power.update(now)) {
+        node.on_tick(now);
+        for (const can_frame& f : drain()) out.emplace_back(now, f);
+      } else {
+        (void)power.discard_tx();
+      }
+    }
   }
   /// Local (device-side) writes, as an SDO download would leave them.
   void torque(double Nm) {
@@ -127,9 +192,11 @@ struct Rig {
   double dt_s;
   ReactionWheelModel model;
   Node node;
+  hil::node::DevicePower power{node, model};
   std::vector<can_frame> boot_frames;
   uint64_t tick = 0;
   int64_t now = 0;
+  int64_t next_sync_ns = 0;  // run_ms's SYNC schedule
 };
 
 }  // namespace
@@ -392,32 +459,33 @@ TEST(RwModel, OverCurrentEmcyAfterItsTimeAndClear) {
   p.max_current_A = 1.6;       // kt i_max = 0.08 N m
   p.overcurrent_time_s = 0.2;  // dt 0.05: raised in the 5th consecutive period (0.25 s > 0.2 s)
   Rig r(p, 0.05);
+  // The rotor turns (held at rest under this torque it would be a stall, EMCY 0x7121).
   r.torque(0.09);  // i_dem = 1.8 A
   for (int k = 1; k <= 4; ++k) {
-    r.sync(0.0);
+    r.sync(kTurning);
     EXPECT_TRUE(r.drain().empty()) << k;
   }
-  r.sync(0.0);
+  r.sync(kTurning);
   auto tx = r.drain();
   ASSERT_EQ(tx.size(), 1u);
   // 0x2310 LE, register 0x03 (generic + current), i_dem 1800 mA = 0x0708, i_max 1600 = 0x0640.
   EXPECT_TRUE(FrameIs(tx[0], 0x091, {0x10, 0x23, 0x03, 0x08, 0x07, 0x40, 0x06, 0x00}));
-  r.sync(0.0);
+  r.sync(kTurning);
   EXPECT_TRUE(r.drain().empty());
   r.torque(0.07);
-  r.sync(0.0);
+  r.sync(kTurning);
   tx = r.drain();
   ASSERT_EQ(tx.size(), 1u);
   EXPECT_TRUE(FrameIs(tx[0], 0x091, {0, 0, 0, 0, 0, 0, 0, 0}));
   // A run shorter than the time does not raise it; the timer restarts after a gap.
   r.torque(-0.09);
-  for (int k = 0; k < 4; ++k) r.sync(0.0);
+  for (int k = 0; k < 4; ++k) r.sync(kTurning);
   r.torque(0.0);
-  r.sync(0.0);
+  r.sync(kTurning);
   r.torque(-0.09);
-  for (int k = 0; k < 4; ++k) r.sync(0.0);
+  for (int k = 0; k < 4; ++k) r.sync(kTurning);
   EXPECT_TRUE(r.drain().empty());
-  r.sync(0.0);
+  r.sync(kTurning);
   tx = r.drain();
   ASSERT_EQ(tx.size(), 1u);  // -1800 mA = 0xF8F8
   EXPECT_TRUE(FrameIs(tx[0], 0x091, {0x10, 0x23, 0x03, 0xF8, 0xF8, 0x40, 0x06, 0x00}));
@@ -434,12 +502,12 @@ TEST(RwModel, OverTemperatureEmcyDeratesAndClears) {
   p.overtemperature_C = 50.0;
   p.overtemperature_hysteresis_K = 5.0;
   Rig r(p, 0.1);
-  r.torque(0.1);
+  r.torque(0.1);  // frictionless: the (turning) rotor's speed does not heat it
   double before = r.model.temperature_C();
   int k = 0;
   for (; k < 1000 && !r.model.derating(); ++k) {
     before = r.model.temperature_C();
-    r.sync(0.0);
+    r.sync(kTurning);
     if (!r.model.derating()) {
       EXPECT_TRUE(r.drain().empty());
     }
@@ -462,7 +530,7 @@ TEST(RwModel, OverTemperatureEmcyDeratesAndClears) {
   // Derated: no torque although 0.1 N m is commanded; it cools to below 45 degC.
   int cooling = 0;
   while (r.model.derating() && cooling < 1000) {
-    r.sync(0.0);
+    r.sync(kTurning);
     ++cooling;
     EXPECT_DOUBLE_EQ(r.model.demand_torque_Nm(), 0.0);
     if (r.model.derating()) {
@@ -476,7 +544,7 @@ TEST(RwModel, OverTemperatureEmcyDeratesAndClears) {
   ASSERT_EQ(tx.size(), 1u);
   EXPECT_TRUE(FrameIs(tx[0], 0x091, {0, 0, 0, 0, 0, 0, 0, 0}));
   EXPECT_EQ(r.model.counters().derated, static_cast<uint64_t>(cooling));
-  r.sync(0.0);  // the drive follows the command again
+  r.sync(kTurning);  // the drive follows the command again
   EXPECT_DOUBLE_EQ(r.model.demand_torque_Nm(), 0.1);
   EXPECT_TRUE(r.model.status_word() & hil::rw_driver::kStatusReady);
 }
@@ -661,6 +729,532 @@ TEST(RwModel, ResetNodeKeepsTheConfiguredLimitsAndReRaisesEmcy) {
   EXPECT_EQ(tx[0].data[1], 0x84);
 }
 
+// ---- Fault injection (0x2203, by SDO frames through the node) --------------------------------
+
+namespace {
+constexpr uint16_t kFault = 0x2203;
+
+/// The expedited download confirmation for index/sub.
+can_frame sdo_ok(uint16_t index, uint8_t sub) {
+  return F(0x580 + kId,
+           {0x60, static_cast<uint8_t>(index), static_cast<uint8_t>(index >> 8), sub, 0, 0, 0, 0});
+}
+
+::testing::AssertionResult SameFrame(const can_frame& a, const can_frame& b) {
+  if (hex(a) == hex(b)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "frame " << hex(a) << ", expected " << hex(b);
+}
+
+/// Reads index/sub by an SDO upload through the node (expedited, 1..4 bytes).
+uint32_t sdo_value(Rig& r, uint16_t index, uint8_t sub) {
+  const auto tx = r.sdo_read(index, sub);
+  EXPECT_EQ(tx.size(), 1u);
+  if (tx.size() != 1 || (tx[0].data[0] & 0xE3) != 0x43) {
+    ADD_FAILURE() << "no expedited upload answer for " << std::hex << index << "sub" << +sub
+                  << (tx.empty() ? std::string() : ": " + hex(tx[0]));
+    return 0xDEADBEEF;
+  }
+  const int n = 4 - ((tx[0].data[0] >> 2) & 3);
+  uint32_t v = 0;
+  for (int i = 0; i < n; ++i) v |= static_cast<uint32_t>(tx[0].data[4 + i]) << (8 * i);
+  return v;
+}
+
+bool has_id(const std::vector<can_frame>& v, uint32_t id) {
+  for (const can_frame& f : v) {
+    if (f.can_id == id) return true;
+  }
+  return false;
+}
+}  // namespace
+
+TEST(RwFault, SeizedBearingStopsTheRotorAndRaisesMotorBlocked) {
+  auto p = base_params();
+  const double J = 0.01, dt = 0.02;  // 50 Hz: 100 ms of stall = 5 periods
+  p.rotor_inertia_kg_m2 = J;
+  Rig r(p, dt);
+  r.torque(0.05);
+  double w = 600.0;
+  // The plant: the rotor integrated with the torque the model gives for each period.
+  auto step = [&] {
+    r.sync(w);
+    w += dt / J * r.model.rotor_torque_Nm();
+  };
+  for (int k = 0; k < 5; ++k) step();
+  EXPECT_GT(w, 600.0);  // healthy: the torque spins it up
+  EXPECT_TRUE(r.drain().empty());
+
+  auto tx = r.sdo_write(kFault, 1, 1, 1);
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(SameFrame(tx[0], sdo_ok(kFault, 1)));
+  EXPECT_EQ(r.model.counters().fault_seized, 1u);
+  EXPECT_EQ(r.model.counters().faults_injected, 1u);
+
+  // From the next SYNC the rotor decays by a_s = exp(-dt / tau_s) per period, whatever the
+  // motor does (it still pushes 0.05 N m).
+  const double a = std::exp(-dt / p.seizure_time_constant_s);
+  const double w0 = w;
+  const double T0 = r.model.temperature_C();
+  for (int k = 1; k <= 5; ++k) {
+    const double before = w;
+    step();
+    EXPECT_NEAR(w, before * a, 1e-12 * w0) << k;
+    EXPECT_TRUE(r.model.seized());
+    EXPECT_NEAR(r.model.motor_torque_Nm(), 0.05, 1e-4);
+    EXPECT_NEAR(r.model.friction_torque_Nm(),
+                r.model.delivered_torque_Nm() - r.model.rotor_torque_Nm(), 1e-15);
+  }
+  // 0.1 s (5 tau_s) after the seizure: 0.7 % of the speed it had.
+  EXPECT_NEAR(w / w0, std::exp(-5.0), 1e-12);
+
+  // Stalled: the first SYNC that reads below the stall speed starts the stall timer; 0x7121
+  // comes 5 periods (100 ms) later.
+  int slow_at = -1, raised_at = -1;
+  std::vector<can_frame> emcy;
+  for (int k = 0; k < 200 && emcy.empty(); ++k) {
+    step();
+    if (slow_at < 0 && std::abs(r.model.measured_speed_rad_s()) < p.stall_speed_rad_s) slow_at = k;
+    emcy = r.drain();
+    if (!emcy.empty()) raised_at = k;
+  }
+  ASSERT_GE(slow_at, 0);
+  ASSERT_GE(raised_at, 0);
+  EXPECT_EQ(raised_at - slow_at, 5);
+  ASSERT_EQ(emcy.size(), 1u);
+  // 0x7121 LE, register 0x03 (generic + current), demand 1 A = 1000 mA = 0x03E8, speed 0.
+  EXPECT_TRUE(FrameIs(emcy[0], 0x091, {0x21, 0x71, 0x03, 0xE8, 0x03, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(r.get<uint8_t>(0x1001), 0x03);
+  EXPECT_TRUE(r.model.stalled());
+  EXPECT_EQ(r.model.counters().stall_emcys, 1u);
+  // The bearing took the rotor's kinetic energy: f_h of it heats the node (the copper loss and
+  // the motor's work over the ~12 rad the rotor still turned are below 0.2 %).
+  const double dT = r.model.temperature_C() - T0;
+  const double expected = p.friction_heat_fraction * 0.5 * J * w0 * w0 / p.thermal_capacity_J_K;
+  EXPECT_NEAR(dT, expected, 0.01 * expected);
+  for (int k = 0; k < 10; ++k) step();
+  EXPECT_TRUE(r.drain().empty());  // raised once
+  // Locked: the motor torque no longer turns it.
+  EXPECT_LT(std::abs(w), 1e-6);
+  EXPECT_LT(std::abs(r.model.rotor_torque_Nm()), 1e-6);
+  EXPECT_NEAR(r.model.motor_torque_Nm(), 0.05, 1e-9);
+
+  // Released: the torque turns the rotor again and the stall clears as it leaves the band.
+  tx = r.sdo_write(kFault, 1, 0, 1);
+  ASSERT_EQ(tx.size(), 1u);
+  int cleared = -1;
+  for (int k = 0; k < 5 && cleared < 0; ++k) {
+    step();
+    const auto f = r.drain();
+    if (!f.empty()) {
+      EXPECT_TRUE(FrameIs(f[0], 0x091, {0, 0, 0, 0, 0, 0, 0, 0}));
+      cleared = k;
+    }
+  }
+  EXPECT_EQ(cleared, 1);  // the first period spins it out of the band, the next SYNC sees it
+  EXPECT_GT(w, 0.05);
+  EXPECT_EQ(r.model.counters().fault_seized, 1u);  // clearing is no injection
+}
+
+TEST(RwFault, SeizedInSpeedModeWindsUpAndStalls) {
+  auto p = base_params();
+  const double J = 0.05, dt = 0.1;  // 10 Hz: one period of stall
+  p.rotor_inertia_kg_m2 = J;
+  Rig r(p, dt);
+  r.speed_mode(0.0);
+  double w = 0.0;
+  (void)r.sdo_write(kFault, 1, 1, 1);
+  (void)r.sdo_write(0x2002, 0, 100000, 4);  // 100 rad/s commanded, the rotor cannot follow
+  bool raised = false;
+  for (int k = 0; k < 100 && !raised; ++k) {
+    r.sync(w);
+    w += dt / J * r.model.rotor_torque_Nm();
+    raised = has_id(r.drain(), 0x091);
+  }
+  EXPECT_TRUE(raised);
+  EXPECT_LT(std::abs(w), 1e-9);
+  EXPECT_GT(std::abs(r.model.demand_torque_Nm()), p.stall_torque_Nm);
+}
+
+TEST(RwFault, HealthyWheelCrossingZeroIsNoStall) {
+  // Just above the stall torque, the heaviest rotor of the spacecraft files, every SYNC rate:
+  // crossing zero speed (or starting from rest) never looks like 100 ms of stall.
+  for (const double J : {0.01, 0.02, 0.05}) {
+    for (const double dt : {0.01, 0.02, 0.05, 0.1}) {
+      for (const double w0 : {-0.2, 0.0}) {
+        auto p = base_params();
+        p.rotor_inertia_kg_m2 = J;
+        Rig r(p, dt);
+        r.torque(1.01 * p.stall_torque_Nm);
+        double w = w0;
+        bool emcy = false;
+        for (int k = 0; k < static_cast<int>(std::lround(5.0 / dt)); ++k) {
+          r.sync(w);
+          w += dt / J * r.model.rotor_torque_Nm();
+          emcy = emcy || has_id(r.drain(), 0x091);
+        }
+        EXPECT_GT(w, 0.3) << J << " " << dt << " " << w0;  // it crossed / left zero
+        EXPECT_FALSE(emcy) << J << " " << dt << " " << w0;
+        EXPECT_EQ(r.model.counters().stall_emcys, 0u);
+      }
+    }
+  }
+}
+
+TEST(RwFault, FrictionFactorScalesTheFriction) {
+  const auto p = base_params();
+  const double c = p.coulomb_friction_Nm, b = p.viscous_friction_Nm_s_rad;
+  Rig r(p, 0.1);
+  r.sync(100.0);
+  const double f0 = c * std::tanh(100.0 / 0.05) + b * 100.0;
+  EXPECT_NEAR(r.model.friction_torque_Nm(), f0, 1e-18);
+  auto tx = r.sdo_write(kFault, 2, 5000, 2);
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(SameFrame(tx[0], sdo_ok(kFault, 2)));
+  r.sync(100.0);
+  EXPECT_DOUBLE_EQ(r.model.friction_factor(), 5.0);
+  EXPECT_NEAR(r.model.friction_torque_Nm(), 5.0 * f0, 1e-15);
+  EXPECT_NEAR(r.model.rotor_torque_Nm(), -5.0 * f0, 1e-15);
+  // Near rest the Coulomb fade widens with the factor: 5 c tanh(w / (5 w_s)).
+  r.sync(0.01);
+  EXPECT_NEAR(r.model.friction_torque_Nm(), 5.0 * (c * std::tanh(0.01 / 0.25) + b * 0.01), 1e-18);
+
+  // Spin-down against the closed form with 5 c and 5 b (see FreeWheelSpinDownMatchesAnalytic).
+  const double J = 0.01, dt = 0.1, w0 = 100.0, c5 = 5.0 * c, b5 = 5.0 * b;
+  double w = w0;
+  for (int k = 0; k < 2000; ++k) {
+    r.sync(w);
+    w += dt / J * r.model.rotor_torque_Nm();
+  }
+  const double analytic = (w0 + c5 / b5) * std::exp(-b5 * 200.0 / J) - c5 / b5;
+  EXPECT_NEAR(w, analytic, 2e-3);  // ZOH error ~ (w0 + c/b) n (b dt / J)^2 / 2 = 1e-3
+
+  // The largest factor (60) still brings a light rotor at the slowest SYNC to rest without
+  // chattering: monotone, never through zero.
+  tx = r.sdo_write(kFault, 2, 60000, 2);
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(SameFrame(tx[0], sdo_ok(kFault, 2)));
+  w = 5.0;
+  double prev = w;
+  for (int k = 0; k < 2000; ++k) {
+    r.sync(w);
+    w += dt / J * r.model.rotor_torque_Nm();
+    ASSERT_GE(w, 0.0) << k;
+    ASSERT_LE(w, prev) << k;
+    prev = w;
+  }
+  EXPECT_LT(w, 1e-6);
+  // Back to nominal.
+  tx = r.sdo_write(kFault, 2, 1000, 2);
+  r.sync(100.0);
+  EXPECT_NEAR(r.model.friction_torque_Nm(), f0, 1e-18);
+  EXPECT_EQ(r.model.counters().fault_friction, 2u);
+  EXPECT_EQ(r.model.counters().faults_injected, 2u);
+}
+
+TEST(RwFault, TorqueAvailableScalesTheDeliveredTorque) {
+  Rig r(frictionless(base_params()), 0.1);
+  r.torque(0.08);
+  for (int k = 0; k < 10; ++k) r.sync(kTurning);
+  EXPECT_NEAR(r.model.rotor_torque_Nm(), 0.08, 1e-9);
+  const auto current = r.get<int16_t>(od::kCurrent);
+  const auto reported = r.get<int32_t>(od::kAppliedTorque);
+  EXPECT_EQ(current, 1600);
+
+  auto tx = r.sdo_write(kFault, 3, 250, 2);
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(SameFrame(tx[0], sdo_ok(kFault, 3)));
+  r.sync(kTurning);
+  EXPECT_DOUBLE_EQ(r.model.torque_available(), 0.25);
+  EXPECT_NEAR(r.model.delivered_torque_Nm(), 0.25 * r.model.motor_torque_Nm(), 1e-18);
+  EXPECT_NEAR(r.model.rotor_torque_Nm(), 0.02, 1e-9);
+  // The electronics see nothing: current and reported torque as healthy.
+  EXPECT_EQ(r.get<int16_t>(od::kCurrent), current);
+  EXPECT_EQ(r.get<int32_t>(od::kAppliedTorque), reported);
+  // 0: no torque at all.
+  (void)r.sdo_write(kFault, 3, 0, 2);
+  r.sync(kTurning);
+  EXPECT_EQ(r.model.rotor_torque_Nm(), 0.0);
+  // Limited first, then scaled: 0.5 N m commanded, 0.1 N m after 0x2200, half of it arrives.
+  (void)r.sdo_write(kFault, 3, 500, 2);
+  r.torque(0.5);
+  for (int k = 0; k < 10; ++k) r.sync(kTurning);
+  EXPECT_NEAR(r.model.rotor_torque_Nm(), 0.05, 1e-9);
+  EXPECT_DOUBLE_EQ(r.model.demand_torque_Nm(), 0.1);
+  EXPECT_EQ(r.model.counters().fault_torque, 3u);
+}
+
+TEST(RwFault, StuckTachometerFreezesTheReportedSpeed) {
+  const auto p = base_params();
+  const double J = 0.01, dt = 0.1;
+  Rig r(p, dt);
+  r.start();
+  (void)r.drain();
+  r.torque(0.05);
+  double w = 10.0;
+  double w_sync = w;  // the speed the model saw at the last SYNC
+  auto step = [&] {
+    w_sync = w;
+    r.sync(w);
+    w += dt / J * r.model.rotor_torque_Nm();
+    return r.drain();
+  };
+  for (int k = 0; k < 5; ++k) (void)step();
+  const int32_t held = r.get<int32_t>(od::kMeasuredSpeed);  // 0x2100 when the fault is set
+  EXPECT_EQ(held, static_cast<int32_t>(std::lround(std::round(w_sync / 0.01) * 10.0)));
+  auto tx = r.sdo_write(kFault, 4, 1, 1);
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(SameFrame(tx[0], sdo_ok(kFault, 4)));
+  const double w_set = w;
+  for (int k = 0; k < 20; ++k) {
+    tx = step();
+    EXPECT_EQ(r.get<int32_t>(od::kMeasuredSpeed), held) << k;
+    EXPECT_NEAR(r.model.measured_speed_rad_s(), held * 1e-3, 1e-12);
+    // TPDO1 carries the frozen value; no EMCY (the electronics cannot know).
+    bool tpdo1 = false;
+    for (const can_frame& f : tx) {
+      EXPECT_NE(f.can_id, 0x091u) << hex(f);
+      if (f.can_id == 0x191u) {
+        tpdo1 = true;
+        int32_t v = 0;
+        std::memcpy(&v, f.data, 4);  // little-endian host
+        EXPECT_EQ(v, held);
+      }
+    }
+    EXPECT_TRUE(tpdo1);
+    // The physics goes on at the true speed.
+    EXPECT_NEAR(r.model.friction_torque_Nm(),
+                p.coulomb_friction_Nm * std::tanh(w_sync / 0.05) +
+                    p.viscous_friction_Nm_s_rad * w_sync,
+                1e-15);
+  }
+  EXPECT_TRUE(r.model.tach_stuck());
+  EXPECT_GT(w - w_set, 9.0);  // 0.05 N m on 0.01 kg m^2 for 2 s: +10 rad/s less friction
+  // Released: the reading follows the rotor again.
+  (void)r.sdo_write(kFault, 4, 0, 1);
+  (void)step();
+  EXPECT_EQ(r.get<int32_t>(od::kMeasuredSpeed),
+            static_cast<int32_t>(std::lround(std::round(w_sync / 0.01) * 10.0)));
+  EXPECT_EQ(r.model.counters().fault_tach_stuck, 1u);
+}
+
+TEST(RwFault, PowerOffSilencesEveryFrameThenBootsPreOperational) {
+  const auto p = base_params();
+  const double J = 0.01, dt = 0.01;  // 100 Hz SYNC
+  Rig r(p, dt);
+  ASSERT_EQ(r.boot_frames.size(), 1u);
+  r.start();
+  r.torque(0.05);
+  ASSERT_EQ(r.sdo_write(kFault, 2, 2000, 2).size(), 1u);  // a fault the power cycle clears
+  double w = 50.0;
+  double forced = 0.0;  // != 0: the plant reports this speed (an over-speed while dead)
+  auto plant = [&] {
+    w += dt / J * r.model.rotor_torque_Nm();
+    return forced != 0.0 ? forced : w;
+  };
+  std::vector<std::pair<int64_t, can_frame>> out;
+  r.run_ms(300, plant, out);
+  int heartbeats = 0, tpdo1 = 0;
+  for (const auto& [t, f] : out) {
+    if (f.can_id == 0x711u) ++heartbeats;
+    if (f.can_id == 0x191u) ++tpdo1;
+  }
+  EXPECT_EQ(heartbeats, 3);  // 0x1017 = 100 ms
+  EXPECT_EQ(tpdo1, 30);
+  EXPECT_GT(r.model.motor_torque_Nm(), 0.04);
+
+  // The cut: not even the answer to the write leaves the device.
+  const int64_t t_cut = r.now;
+  EXPECT_TRUE(r.sdo_write(kFault, 5, 500, 4).empty());
+  EXPECT_FALSE(r.power.on());
+  EXPECT_EQ(r.model.counters().fault_power_off, 1u);
+
+  out.clear();
+  // Coasting: from the second SYNC after the cut (the first still integrates the last powered
+  // period) the rotor slows by the (injected 2 x) friction alone.
+  r.run_ms(10, plant, out);
+  const double w_a = w;
+  r.run_ms(200, plant, out);  // 20 SYNCs, each integrating an unpowered period
+  EXPECT_EQ(r.model.motor_torque_Nm(), 0.0);
+  EXPECT_EQ(r.model.current_A(), 0.0);
+  EXPECT_DOUBLE_EQ(r.model.rotor_torque_Nm(), -r.model.friction_torque_Nm());
+  EXPECT_NEAR(r.model.friction_torque_Nm(), 2.0 * (p.coulomb_friction_Nm + 1e-6 * w), 1e-9);
+  EXPECT_NEAR(w - w_a, -20 * dt / J * 2.0 * (p.coulomb_friction_Nm + 1e-6 * w), 1e-5);
+  EXPECT_LT(w, w_a);
+  // Whatever it is sent, it answers nothing: SDO, NMT, RPDO, and an over-speed raises no EMCY.
+  EXPECT_TRUE(r.sdo_read(0x1000, 0).empty());
+  r.nmt(0x81);
+  EXPECT_TRUE(r.frame(F(0x211, {0x50, 0xC3, 0, 0, 0, 0, 0, 0})).empty());
+  forced = 700.0;
+  r.run_ms(30, plant, out);
+  forced = 0.0;
+  r.run_ms(259, plant, out);
+  EXPECT_EQ(r.now, t_cut + 499'000'000);
+  EXPECT_TRUE(out.empty()) << out.size() << " frames, first " << hex(out.front().second);
+  EXPECT_FALSE(r.power.on());
+  EXPECT_EQ(r.model.counters().powered_off_syncs, 49u);  // 310 .. 790 ms
+
+  // Exactly 500 ms after the cut: the boot-up message, then pre-operational heartbeats only.
+  r.run_ms(301, plant, out);
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out[0].first, t_cut + 500'000'000);
+  EXPECT_TRUE(FrameIs(out[0].second, 0x711, {0x00}));
+  EXPECT_TRUE(r.power.on());
+  EXPECT_EQ(r.node.state(), NmtState::pre_operational);
+  ASSERT_EQ(out.size(), 4u);
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    EXPECT_TRUE(FrameIs(out[i].second, 0x711, {0x7F}));
+    EXPECT_EQ(out[i].first, t_cut + 500'000'000 + static_cast<int64_t>(i) * 100'000'000);
+  }
+  // Dictionary defaults as after power-on: the fault object cleared, no command, the
+  // configured limits (as the first boot left them).
+  EXPECT_EQ(sdo_value(r, kFault, 5), 0u);
+  EXPECT_EQ(sdo_value(r, kFault, 2), 1000u);
+  EXPECT_EQ(sdo_value(r, 0x2001, 0), 0u);
+  EXPECT_EQ(sdo_value(r, od::kMaxTorque, 0), 100000u);
+  EXPECT_EQ(sdo_value(r, od::kMaxSpeed, 0), 628000u);
+  EXPECT_DOUBLE_EQ(r.model.friction_factor(), 1.0);
+  EXPECT_EQ(r.power.cuts(), 1u);
+  EXPECT_EQ(r.power.cycles(), 1u);
+  EXPECT_EQ(r.model.counters().power_ups, 1u);
+  EXPECT_EQ(r.model.counters().powered_off_syncs, 50u);  // and the SYNC at 800 ms, before power-up
+  EXPECT_EQ(r.model.counters().faults_injected, 2u);
+  EXPECT_EQ(r.model.counters().overspeed_emcys, 0u);
+  EXPECT_EQ(r.node.counters().boot_ups, 2u);
+  // Started again, it runs as before.
+  r.start();
+  r.torque(0.05);
+  out.clear();
+  r.run_ms(20, plant, out);
+  bool tpdo = false;
+  for (const auto& [t, f] : out) tpdo = tpdo || f.can_id == 0x191u;
+  EXPECT_TRUE(tpdo);
+  EXPECT_GT(r.model.motor_torque_Nm(), 0.0);
+}
+
+TEST(RwFault, OutOfRangeWritesAbortAndChangeNothing) {
+  using hil::canopen::test::abort_frame;
+  Rig r(base_params(), 0.1);
+  r.sync(100.0);
+  const double f0 = r.model.friction_torque_Nm();
+  struct Case {
+    uint8_t sub;
+    uint32_t value;
+    int size;
+  };
+  for (const Case c : {Case{1, 2, 1}, Case{1, 255, 1}, Case{2, 60001, 2}, Case{2, 65535, 2},
+                       Case{3, 1001, 2}, Case{3, 65535, 2}, Case{4, 2, 1}, Case{4, 0xFF, 1}}) {
+    const auto tx = r.sdo_write(kFault, c.sub, c.value, c.size);
+    ASSERT_EQ(tx.size(), 1u) << +c.sub;
+    EXPECT_TRUE(SameFrame(tx[0], abort_frame(kId, kFault, c.sub, AbortCode::value_range)))
+        << +c.sub << " = " << c.value;
+  }
+  // Wrong sizes and the constant sub-index are refused too.
+  EXPECT_TRUE(SameFrame(r.sdo_write(kFault, 2, 50, 1).at(0),
+                        abort_frame(kId, kFault, 2, AbortCode::length_mismatch)));
+  EXPECT_TRUE(SameFrame(r.sdo_write(kFault, 0, 3, 1).at(0),
+                        abort_frame(kId, kFault, 0, AbortCode::read_only)));
+  // Nothing changed: the values read back, the physics nominal, nothing counted.
+  EXPECT_EQ(sdo_value(r, kFault, 0), 5u);
+  EXPECT_EQ(sdo_value(r, kFault, 1), 0u);
+  EXPECT_EQ(sdo_value(r, kFault, 2), 1000u);
+  EXPECT_EQ(sdo_value(r, kFault, 3), 1000u);
+  EXPECT_EQ(sdo_value(r, kFault, 4), 0u);
+  EXPECT_EQ(sdo_value(r, kFault, 5), 0u);
+  r.sync(100.0);
+  EXPECT_EQ(r.model.friction_torque_Nm(), f0);
+  EXPECT_FALSE(r.model.seized());
+  EXPECT_FALSE(r.model.tach_stuck());
+  EXPECT_EQ(r.model.counters().faults_injected, 0u);
+  // The range ends are accepted.
+  for (const Case c : {Case{2, 60000, 2}, Case{2, 0, 2}, Case{3, 0, 2}, Case{3, 1000, 2},
+                       Case{1, 1, 1}, Case{4, 1, 1}}) {
+    const auto tx = r.sdo_write(kFault, c.sub, c.value, c.size);
+    ASSERT_EQ(tx.size(), 1u);
+    EXPECT_TRUE(SameFrame(tx[0], sdo_ok(kFault, c.sub))) << +c.sub << " = " << c.value;
+  }
+}
+
+TEST(RwFault, FaultsSurviveResetNodeAndNotAPowerCycle) {
+  Rig r(base_params(), 0.1);
+  r.sync(5.0);
+  ASSERT_EQ(r.sdo_write(kFault, 1, 1, 1).size(), 1u);
+  ASSERT_EQ(r.sdo_write(kFault, 2, 3000, 2).size(), 1u);
+  ASSERT_EQ(r.sdo_write(kFault, 3, 400, 2).size(), 1u);
+  ASSERT_EQ(r.sdo_write(kFault, 4, 1, 1).size(), 1u);
+  r.sync(7.0);
+  EXPECT_EQ(r.get<int32_t>(od::kMeasuredSpeed), 5000);  // frozen at the reading when set
+  r.nmt(0x81);                                          // reset node: physical faults stay
+  auto tx = r.drain();
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(FrameIs(tx[0], 0x711, {0x00}));
+  EXPECT_EQ(sdo_value(r, kFault, 1), 1u);
+  EXPECT_EQ(sdo_value(r, kFault, 2), 3000u);
+  EXPECT_EQ(sdo_value(r, kFault, 3), 400u);
+  EXPECT_EQ(sdo_value(r, kFault, 4), 1u);
+  r.sync(9.0);
+  EXPECT_TRUE(r.model.seized());
+  EXPECT_TRUE(r.model.tach_stuck());
+  EXPECT_EQ(r.get<int32_t>(od::kMeasuredSpeed), 5000);
+  EXPECT_DOUBLE_EQ(r.model.friction_factor(), 3.0);
+  EXPECT_DOUBLE_EQ(r.model.torque_available(), 0.4);
+  // A power cycle clears them all.
+  EXPECT_TRUE(r.sdo_write(kFault, 5, 20, 4).empty());
+  r.now += 20'000'000;
+  EXPECT_TRUE(r.power.update(r.now));
+  tx = r.drain();
+  ASSERT_EQ(tx.size(), 1u);
+  EXPECT_TRUE(FrameIs(tx[0], 0x711, {0x00}));
+  for (uint8_t sub = 1; sub <= 5; ++sub) {
+    const uint32_t nominal = sub == 2 || sub == 3 ? 1000u : 0u;
+    EXPECT_EQ(sdo_value(r, kFault, sub), nominal) << +sub;
+  }
+  r.sync(9.0);
+  EXPECT_FALSE(r.model.seized());
+  EXPECT_FALSE(r.model.tach_stuck());
+  EXPECT_EQ(r.get<int32_t>(od::kMeasuredSpeed), 9000);
+  EXPECT_EQ(r.model.counters().faults_injected, 5u);
+}
+
+TEST(RwFault, FaultPathsDoNotAllocate) {
+  Rig r(base_params(), 0.02);
+  r.start();
+  (void)r.drain();
+  auto write = [&](uint8_t sub, uint32_t v, uint8_t cmd) {
+    (void)r.node.on_frame(F(0x611, {cmd, 0x03, 0x22, sub, static_cast<uint8_t>(v),
+                                    static_cast<uint8_t>(v >> 8), static_cast<uint8_t>(v >> 16),
+                                    static_cast<uint8_t>(v >> 24)}),
+                          r.now);
+    if (!r.power.update(r.now)) (void)r.power.discard_tx();
+  };
+  r.torque(0.1);
+  double w = 100.0;
+  can_frame f{};
+  const long before = hil::test::allocations();
+  for (int k = 0; k < 1000; ++k) {
+    if (k == 100) write(1, 1, 0x2F);
+    if (k == 200) write(1, 0, 0x2F);
+    if (k == 300) write(2, 5000, 0x2B);
+    if (k == 400) write(3, 500, 0x2B);
+    if (k == 500) write(4, 1, 0x2F);
+    if (k == 600) write(5, 100, 0x23);  // 100 ms off, then the node boots
+    if (k == 800) r.start();
+    r.sync(w);
+    w += 0.02 / 0.01 * r.model.rotor_torque_Nm();
+    if (r.power.update(r.now)) {
+      r.node.on_tick(r.now);
+      while (r.node.tx().pop(f)) {
+      }
+    } else {
+      (void)r.power.discard_tx();
+    }
+  }
+  const long after = hil::test::allocations();
+  EXPECT_EQ(after - before, 0) << "allocations in 1000 SYNCs with faults and a power cycle";
+  EXPECT_EQ(r.power.cycles(), 1u);
+  EXPECT_EQ(r.model.counters().faults_injected, 5u);
+  EXPECT_GT(r.model.counters().stall_emcys + r.model.counters().seized_syncs, 0u);
+}
+
 // ---- Configuration errors ----------------------------------------------------------------------
 
 TEST(RwModel, RejectsBadParametersAndMisuse) {
@@ -690,7 +1284,8 @@ TEST(RwModel, EdsParsesAndCarriesTheModelObjects) {
   const auto eds = hil::canopen::parse_eds(eds_path());
   for (uint16_t i : {od::kControlMode, od::kTorqueCommand, od::kSpeedCommand, od::kMeasuredSpeed,
                      od::kAppliedTorque, od::kCurrent, od::kTemperature, od::kStatusWord,
-                     od::kSaturationCount, od::kMaxTorque, od::kMaxSpeed}) {
+                     od::kSaturationCount, od::kMaxTorque, od::kMaxSpeed,
+                     od::kFaultInjection}) {
     EXPECT_NE(eds.find(i), nullptr) << std::hex << i;
   }
   auto dict = hil::canopen::build_object_dictionary(eds, kId);
@@ -741,6 +1336,10 @@ const char* kYaml = R"(model:
   overtemperature_hysteresis_K: 10.0
   overspeed_factor: 1.05
   overcurrent_time_s: 0.2
+  seizure_time_constant_s: 0.02
+  stall_torque_Nm: 0.01
+  stall_speed_rad_s: 0.01
+  stall_time_s: 0.1
 )";
 
 std::string load_error(const std::string& text, std::string* file) {
