@@ -67,6 +67,12 @@ class DeviceBridge {
     received_mask_ = 0;
     ++sets_;
   }
+  /// The device missed SYNCs (it was silent, then rebooted): the set it sends next answers
+  /// SYNC number `n`; a half-collected set is dropped.
+  void resync(uint64_t n) noexcept {
+    received_mask_ = 0;
+    sets_ = n;
+  }
   /// Sets completed or given up so far = the index of the SYNC the set being collected answers.
   [[nodiscard]] uint64_t sets() const noexcept { return sets_; }
   [[nodiscard]] uint64_t incomplete_sets() const noexcept { return incomplete_; }

@@ -278,6 +278,7 @@ int run(node::NodeContext& ctx) {
   dds::Writer<msg::FaultEvent> fault_events(*ctx.participant);
   uint64_t fault_events_sent = 0, restarts = 0;
   std::vector<bool> needs_restart(devices.size(), false);
+  std::vector<bool> telemetry_lost(devices.size(), false);
   auto fault_event = [&](msg::FaultEventKind what, const std::string& fault, const std::string& target,
                          const std::string& kind, const std::string& message) {
     msg::FaultEvent e{};
@@ -316,6 +317,10 @@ int run(node::NodeContext& ctx) {
               spdlog::warn("device {} (node {}) rebooted during the run: configuring and starting it again",
                            d.name(), d.node_id);
               needs_restart[static_cast<std::size_t>(i)] = true;
+              {
+                std::lock_guard lock(tel_mutex);
+                bridges[static_cast<std::size_t>(i)].resync(sync_sent_ns.size());  // its next set answers the next SYNC
+              }
               fault_event(msg::FaultEventKind::detected, "", d.name(), "device_rebooted",
                           fmt::format("node {} sent a boot-up during the run", d.node_id));
             }
@@ -622,6 +627,40 @@ int run(node::NodeContext& ctx) {
     // Device events first, each tick (not only on the 5 ms service timer): a lockstep run
     // then sees a device's EMCY at the same tick every time.
     handle_events(false);
+    restart_rebooted();
+    // Telemetry lost: in lockstep every device's answer to the previous SYNC must be in before
+    // the next SYNC goes out (CAN follows the tick; the wait is bounded and normally nil, the
+    // answer arrives long before the next tick's commands); a device that has not answered
+    // within kLockstepAnswerMs is lost at this tick. In real time a device is lost once it has
+    // answered none of the last kTelemetryLostSyncs SYNCs.
+    constexpr uint64_t kTelemetryLostSyncs = 3;
+    constexpr int64_t kLockstepAnswerMs = 100;
+    const bool lockstep = ctx.scenario.time.mode == config::TimeMode::lockstep;
+    for (std::size_t i = 0; i < bridges.size(); ++i) {
+      auto& b = bridges[i];
+      if (!b.has_synchronous_telemetry()) continue;
+      auto behind = [&] {
+        std::lock_guard lock(tel_mutex);
+        return sync_sent_ns.size() - std::min<uint64_t>(b.sets(), sync_sent_ns.size());
+      };
+      uint64_t late = behind();
+      if (lockstep && late > 0 && !telemetry_lost[i]) {
+        const int64_t give_up = node::monotonic_ns() + kLockstepAnswerMs * 1'000'000;
+        while ((late = behind()) > 0 && node::monotonic_ns() < give_up && !node::stop_requested()) {
+          std::this_thread::sleep_for(std::chrono::microseconds(50));
+        }
+      }
+      const bool lost = lockstep ? late > 0 : late >= kTelemetryLostSyncs;
+      if (lost && !telemetry_lost[i]) {
+        telemetry_lost[i] = true;
+        node::heap::Pause pause;
+        fault_event(msg::FaultEventKind::detected, "", b.device().name(), "telemetry_lost",
+                    fmt::format("node {}: no answer to the last {} SYNC(s)", b.device().node_id, late));
+        spdlog::warn("device {} (node {}): no answer to the last {} SYNC(s)", b.device().name(), b.device().node_id, late);
+      } else if (late == 0 && telemetry_lost[i]) {
+        telemetry_lost[i] = false;
+      }
+    }
     apply_faults(newest);
     for (auto& b : bridges) {
       const auto& d = b.device();

@@ -21,6 +21,7 @@ endforeach()
 # injected and detected as its criteria say.
 set(HIL_FAULT_SCENARIOS
   valve_stuck_open
+  wheel_faults
 )
 foreach(s IN LISTS HIL_FAULT_SCENARIOS)
   add_test(NAME scenario.faults.${s}
