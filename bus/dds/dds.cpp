@@ -1,6 +1,10 @@
 #include "bus/dds/dds.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -53,10 +57,15 @@ QosPtr make_qos(const QosProfile& p) {
   return q;
 }
 
-// Explicitly created domains of this process: id -> (domain handle, Participants holding it).
+// Explicitly created domains of this process.
+struct DomainEntry {
+  dds_entity_t handle = 0;
+  int holders = 0;           // DomainRefs holding it
+  int threads_priority = 0;  // SCHED_FIFO priority its configuration gave Cyclone's threads
+};
 struct DomainRegistry {
   std::mutex mutex;
-  std::map<uint32_t, std::pair<dds_entity_t, int>> domains;
+  std::map<uint32_t, DomainEntry> domains;
 };
 
 DomainRegistry& registry() {
@@ -64,10 +73,12 @@ DomainRegistry& registry() {
   return r;
 }
 
-bool env_config_set() {
+const char* env_config() {
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  return uri != nullptr && uri[0] != '\0';
+  return uri != nullptr && uri[0] != '\0' ? uri : nullptr;
 }
+
+void* probe_thread(void*) { return nullptr; }
 
 }  // namespace
 
@@ -139,32 +150,44 @@ dds_entity_t Entity::release() noexcept {
 // ---------------------------------------------------------------------------------------------
 // DomainRef / Participant
 
-DomainRef::DomainRef(uint32_t domain_id, const char* config) : domain_id_(domain_id) {
+DomainRef::DomainRef(uint32_t domain_id, const std::string& config, int threads_priority,
+                     std::string_view what)
+    : domain_id_(domain_id) {
   auto& r = registry();
   const std::lock_guard lock(r.mutex);
   if (auto it = r.domains.find(domain_id); it != r.domains.end()) {
-    ++it->second.second;
+    ++it->second.holders;
     held_ = true;
+    existed_ = true;
+    threads_priority_ = it->second.threads_priority;
     return;
   }
-  const dds_entity_t d = dds_create_domain(domain_id, config);
-  if (d == DDS_RETCODE_PRECONDITION_NOT_MET) return;  // created outside this class: use it as is
-  check(d,
-        "create participant on domain " + std::to_string(domain_id) + " (loopback configuration)");
-  r.domains.emplace(domain_id, std::make_pair(d, 1));
+  const dds_entity_t d = dds_create_domain(domain_id, config.c_str());
+  if (d == DDS_RETCODE_PRECONDITION_NOT_MET) {  // created outside this class: use it as is
+    existed_ = true;
+    return;
+  }
+  check(d, "create participant on domain " + std::to_string(domain_id) + " (" + std::string(what) + ")");
+  r.domains.emplace(domain_id, DomainEntry{d, 1, threads_priority});
   held_ = true;
+  threads_priority_ = threads_priority;
 }
 
 DomainRef::~DomainRef() { release(); }
 
 DomainRef::DomainRef(DomainRef&& other) noexcept
-    : domain_id_(other.domain_id_), held_(std::exchange(other.held_, false)) {}
+    : domain_id_(other.domain_id_),
+      held_(std::exchange(other.held_, false)),
+      existed_(other.existed_),
+      threads_priority_(std::exchange(other.threads_priority_, 0)) {}
 
 DomainRef& DomainRef::operator=(DomainRef&& other) noexcept {
   if (this != &other) {
     release();
     domain_id_ = other.domain_id_;
     held_ = std::exchange(other.held_, false);
+    existed_ = other.existed_;
+    threads_priority_ = std::exchange(other.threads_priority_, 0);
   }
   return *this;
 }
@@ -172,22 +195,95 @@ DomainRef& DomainRef::operator=(DomainRef&& other) noexcept {
 void DomainRef::release() noexcept {
   if (!held_) return;
   held_ = false;
+  threads_priority_ = 0;
   auto& r = registry();
   const std::lock_guard lock(r.mutex);
   auto it = r.domains.find(domain_id_);
   if (it == r.domains.end()) return;
-  if (--it->second.second == 0) {
-    (void)dds_delete(it->second.first);
+  if (--it->second.holders == 0) {
+    (void)dds_delete(it->second.handle);
     r.domains.erase(it);
   }
 }
 
-Participant::Participant(uint32_t domain_id)
-    : domain_id_(domain_id),
-      domain_(env_config_set() ? DomainRef() : DomainRef(domain_id, kLoopbackConfig)),
-      participant_(static_cast<dds_entity_t>(
-          check(dds_create_participant(domain_id, nullptr, nullptr),
-                "create participant on domain " + std::to_string(domain_id)))) {}
+std::string realtime_threads_config(int priority) {
+  if (priority < 1 || priority > 99) {
+    throw std::invalid_argument("Cyclone thread priority " + std::to_string(priority) +
+                                ": must be 1..99 (SCHED_FIFO)");
+  }
+  std::string xml =
+      "<CycloneDDS><Domain Id=\"any\"><Internal><MultipleReceiveThreads>false"
+      "</MultipleReceiveThreads></Internal><Threads>";
+  for (const char* name : kRealtimeThreadNames) {
+    xml += std::string("<Thread Name=\"") + name +
+           "\"><Scheduling><Class>realtime</Class><Priority>" + std::to_string(priority) +
+           "</Priority></Scheduling></Thread>";
+  }
+  xml += "</Threads></Domain></CycloneDDS>";
+  return xml;
+}
+
+std::string fifo_threads_refusal(int priority) {
+  const std::string what = "SCHED_FIFO priority " + std::to_string(priority) + " for new threads";
+  const int lo = sched_get_priority_min(SCHED_FIFO);
+  const int hi = sched_get_priority_max(SCHED_FIFO);
+  if (priority < lo || priority > hi) {
+    return what + " refused (outside " + std::to_string(lo) + ".." + std::to_string(hi) + ")";
+  }
+  pthread_attr_t attr;
+  if (const int rc = pthread_attr_init(&attr); rc != 0) {
+    return what + " not probed (pthread_attr_init: " + std::strerror(rc) + ")";
+  }
+  sched_param param{};
+  param.sched_priority = priority;
+  int rc = pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+  if (rc == 0) rc = pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+  if (rc == 0) rc = pthread_attr_setschedparam(&attr, &param);
+  pthread_t probe{};
+  if (rc == 0) rc = pthread_create(&probe, &attr, probe_thread, nullptr);
+  (void)pthread_attr_destroy(&attr);
+  if (rc != 0) return what + " refused (" + std::strerror(rc) + ")";
+  (void)pthread_join(probe, nullptr);
+  return {};
+}
+
+Participant::Participant(uint32_t domain_id) : Participant(domain_id, ParticipantOptions{}) {}
+
+Participant::Participant(uint32_t domain_id, const ParticipantOptions& options)
+    : domain_id_(domain_id) {
+  const char* env = env_config();
+  std::string threads;  // configuration fragment for Cyclone's threads, "" = none
+  if (const int prio = options.threads_fifo_priority; prio != 0) {
+    threads_refused_ = fifo_threads_refusal(prio);
+    if (threads_refused_.empty()) threads = realtime_threads_config(prio);
+  }
+  const std::string plain = env != nullptr ? std::string(env) : std::string(kLoopbackConfig);
+  const char* plain_what = env != nullptr ? "CYCLONEDDS_URI configuration" : "loopback configuration";
+  if (!threads.empty()) {
+    try {
+      domain_ = DomainRef(domain_id, plain + "," + threads, options.threads_fifo_priority,
+                          std::string(plain_what) + " with real-time threads");
+    } catch (const std::system_error& e) {
+      // Cyclone rejected the combination (e.g. the user's configuration clashes with it):
+      // go on with the plain configuration, which throws if it is bad by itself.
+      threads_refused_ = std::string("Cyclone rejected the real-time thread configuration (") +
+                         e.what() + ")";
+    }
+    if (domain_.existed() && domain_.threads_priority() != options.threads_fifo_priority) {
+      const int had = domain_.threads_priority();
+      threads_refused_ = "domain " + std::to_string(domain_id) +
+                         " already existed in this process with " +
+                         (had > 0 ? "SCHED_FIFO " + std::to_string(had) + " threads"
+                                  : std::string("default thread scheduling"));
+    }
+  }
+  if (!domain_.held() && !domain_.existed() && env == nullptr) {
+    domain_ = DomainRef(domain_id, plain, 0, plain_what);
+  }
+  participant_ = Entity(static_cast<dds_entity_t>(
+      check(dds_create_participant(domain_id, nullptr, nullptr),
+            "create participant on domain " + std::to_string(domain_id))));
+}
 
 // ---------------------------------------------------------------------------------------------
 // Topics, writers, readers

@@ -19,7 +19,9 @@
 /// The wire types generated from idl/hil_msgs.idl are reached only through WireCodec<Msg>,
 /// which bus/dds/topics.cpp defines; include "bus/dds/topics.hpp" to use the endpoints.
 ///
-/// Threads: this layer starts none; Cyclone runs its own (receive, delivery, lease, timed events).
+/// Threads: this layer starts none; Cyclone runs its own (receive, delivery, lease, timed events),
+/// SCHED_FIFO when asked through ParticipantOptions (fifo_threads_refusal() probes with one
+/// short-lived thread of its own).
 /// A Writer or Reader object is used by one thread at a time (its counters are plain integers);
 /// distinct objects may be used from distinct threads, Cyclone's C API is thread-safe.
 ///
@@ -33,6 +35,7 @@
 #include <chrono>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -79,19 +82,31 @@ class Entity {
 class DomainRef {
  public:
   DomainRef() noexcept = default;
-  /// Creates the domain with `config` (XML) unless this process already holds it.
-  /// @throws std::system_error when Cyclone refuses the domain (bad id, bad configuration).
-  DomainRef(uint32_t domain_id, const char* config);
+  /// Creates the domain with `config` (Cyclone's configuration string: XML and/or file URIs,
+  /// comma separated) unless this process already holds it. `threads_priority` is the SCHED_FIFO
+  /// priority `config` gives Cyclone's threads (0 = none), remembered with the domain.
+  /// @throws std::system_error "create participant on domain <id> (<what>): ..." when Cyclone
+  ///         refuses the domain (bad id, bad configuration).
+  DomainRef(uint32_t domain_id, const std::string& config, int threads_priority, std::string_view what);
   ~DomainRef();
   DomainRef(DomainRef&& other) noexcept;
   DomainRef& operator=(DomainRef&& other) noexcept;
   DomainRef(const DomainRef&) = delete;
   DomainRef& operator=(const DomainRef&) = delete;
 
+  /// The SCHED_FIFO priority of the held domain's threads (0 = Cyclone's default scheduling).
+  int threads_priority() const noexcept { return threads_priority_; }
+  /// True when the domain already existed in this process (its configuration was not `config`).
+  bool existed() const noexcept { return existed_; }
+  /// True when this reference holds a domain created through this class.
+  bool held() const noexcept { return held_; }
+
  private:
   void release() noexcept;
   uint32_t domain_id_ = 0;
   bool held_ = false;
+  bool existed_ = false;
+  int threads_priority_ = 0;
 };
 
 /// The loopback-only Cyclone configuration used when CYCLONEDDS_URI is unset or empty
@@ -99,12 +114,47 @@ class DomainRef {
 /// no participant index. Nothing leaves the host.
 extern const char* const kLoopbackConfig;
 
+/// The Cyclone threads (0.10.2 names) that realtime_threads_config() schedules: "recv" (receives
+/// every packet and, with Cyclone's default synchronous delivery, hands samples to the readers),
+/// "dq.user" / "dq.builtins" (delivery queues, used for asynchronous delivery and discovery),
+/// "tev" (timed events: heartbeats, acknowledgements, retransmits). Not scheduled: "gc"
+/// (deferred deletion, off the data path). Cyclone 0.10.2 accepts no settings for the dedicated
+/// receive threads ("recvUC", "recvMC"), so the configuration turns them off
+/// (Internal/MultipleReceiveThreads false) and "recv" receives everything.
+inline constexpr const char* kRealtimeThreadNames[] = {"recv", "dq.user", "dq.builtins", "tev"};
+
+/// A Cyclone configuration fragment (an XML document for every domain id) that runs the threads
+/// of kRealtimeThreadNames with scheduling class "realtime" (SCHED_FIFO) at `priority` and turns
+/// off the dedicated receive threads. Meant to be appended (", " list) to another configuration.
+/// @throws std::invalid_argument unless 1 <= priority <= 99
+std::string realtime_threads_config(int priority);
+
+/// Whether this process may create threads with SCHED_FIFO at `priority`: a throwaway thread is
+/// created exactly as Cyclone creates its configured threads (explicit scheduling, SCHED_FIFO,
+/// that priority) and joined. Cyclone aborts the process when it cannot create a configured
+/// thread, so ask this first. Returns "" when allowed, otherwise what was refused and why, e.g.
+/// "SCHED_FIFO priority 75 for new threads refused (Operation not permitted)".
+std::string fifo_threads_refusal(int priority);
+
+/// How a Participant sets up its domain when it is the first in the process to use it.
+struct ParticipantOptions {
+  /// SCHED_FIFO priority (1..99) for Cyclone's own threads (kRealtimeThreadNames), added to the
+  /// configuration in use as realtime_threads_config(); 0 = Cyclone's default scheduling. When
+  /// the process may not use it (fifo_threads_refusal()) or Cyclone rejects the combined
+  /// configuration, the participant is created with the plain configuration instead and
+  /// Participant::threads_refused() says why.
+  int threads_fifo_priority = 0;
+};
+
 /// A domain participant.
 ///
 /// If the environment variable CYCLONEDDS_URI is unset or empty, the domain is first created in
 /// this process with kLoopbackConfig (dds_create_domain; shared by all Participants on that
 /// domain in the process, deleted with the last of them). Otherwise Cyclone reads the
-/// configuration CYCLONEDDS_URI names.
+/// configuration CYCLONEDDS_URI names. With ParticipantOptions::threads_fifo_priority, the domain
+/// is created explicitly with that configuration followed by realtime_threads_config() (Cyclone
+/// merges the list in order), whether it comes from kLoopbackConfig or from CYCLONEDDS_URI.
+/// The domain's configuration is fixed by the first Participant that creates it in the process.
 class Participant {
  public:
   /// @param domain_id DDS domain id (0..232 with Cyclone's default port mapping)
@@ -112,12 +162,21 @@ class Participant {
   ///         when the domain cannot be created (e.g. 500: its ports are out of range), or
   ///         "create participant on domain <id>: ..." (e.g. bad CYCLONEDDS_URI configuration).
   explicit Participant(uint32_t domain_id);
+  /// As Participant(domain_id), with `options` for the domain's creation. Never fails because
+  /// of the thread scheduling: see ParticipantOptions.
+  Participant(uint32_t domain_id, const ParticipantOptions& options);
 
   dds_entity_t handle() const noexcept { return participant_.get(); }
   uint32_t domain_id() const noexcept { return domain_id_; }
+  /// SCHED_FIFO priority Cyclone's threads of this domain run at; 0 = Cyclone's default
+  /// scheduling (none asked, refused, or the domain existed before without it).
+  int threads_fifo_priority() const noexcept { return domain_.threads_priority(); }
+  /// Why the requested thread scheduling is not in effect; empty when it is or none was asked.
+  const std::string& threads_refused() const noexcept { return threads_refused_; }
 
  private:
   uint32_t domain_id_;
+  std::string threads_refused_;
   DomainRef domain_;  // released after the participant is deleted (declaration order)
   Entity participant_;
 };

@@ -9,6 +9,22 @@
   unset or empty; point CYCLONEDDS_URI at this file (file:///path/to/loopback.xml) or at a copy
   to change it, e.g. to raise tracing:
     <Tracing><Verbosity>config</Verbosity><OutputFile>cdds.log</OutputFile></Tracing>
+
+  Real time: in a scenario with time.mode realtime and time.rt_priority > 0, every node appends
+  a fragment to whichever configuration it uses (this one built in, or CYCLONEDDS_URI's; Cyclone
+  merges the list in order) that runs Cyclone's threads SCHED_FIFO at rt_priority - 5 (at least
+  1) - Cyclone 0.10.2's names: "recv", "dq.user", "dq.builtins", "tev" - and gives all receiving
+  to "recv" (its dedicated "recvUC"/"recvMC" threads take no settings in 0.10.2):
+    <Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>
+    <Threads>
+      <Thread Name="recv"><Scheduling><Class>realtime</Class><Priority>75</Priority></Scheduling></Thread>
+      ... likewise dq.user, dq.builtins, tev ...
+    </Threads>
+  A process that may not use SCHED_FIFO (no CAP_SYS_NICE, RLIMIT_RTPRIO too low) gets the plain
+  configuration and logs one warning (Cyclone would abort on a thread it cannot create).
+  Delivery is synchronous on the receive thread by default (Internal/
+  SynchronousDeliveryPriorityThreshold 0, SynchronousDeliveryLatencyBound inf, and the testbed's
+  writers have latency budget 0 and transport priority 0), so "dq.user" stays idle.
 -->
 <CycloneDDS>
   <Domain Id="any">

@@ -134,7 +134,26 @@ int run_node(int argc, char** argv, config::NodeType type,
 
   int rc = 1;
   try {
-    ctx.participant = std::make_unique<dds::Participant>(ctx.opts.domain);
+    // Real time with a SCHED_FIFO loop: Cyclone's own threads (receive, delivery queues, timed
+    // events) run SCHED_FIFO too, a few levels below the loop (time.rt_priority - 5, at least
+    // 1), in every node; refused -> one warning and Cyclone's default scheduling.
+    dds::ParticipantOptions dds_options;
+    const auto& tc = ctx.scenario.time;
+    if (tc.mode == config::TimeMode::realtime && tc.rt_priority > 0) {
+      dds_options.threads_fifo_priority = std::max(1, tc.rt_priority - 5);
+    }
+    ctx.participant = std::make_unique<dds::Participant>(ctx.opts.domain, dds_options);
+    if (dds_options.threads_fifo_priority > 0) {
+      if (ctx.participant->threads_fifo_priority() > 0) {
+        spdlog::info("real time: Cyclone DDS threads (recv, dq.user, dq.builtins, tev) SCHED_FIFO {}",
+                     ctx.participant->threads_fifo_priority());
+      } else {
+        spdlog::warn("real time: Cyclone DDS threads: {}: going on with Cyclone's default scheduling",
+                     ctx.participant->threads_refused());
+      }
+    }
+    ctx.metrics.counter("dds_threads_fifo", ctx.participant->threads_fifo_priority() > 0 ? 1 : 0);
+    ctx.metrics.counter("dds_threads_priority", ctx.participant->threads_fifo_priority());
     ctx.health = std::make_unique<HealthReporter>(*ctx.participant, ctx.opts.name);
     ctx.health->publish(msg::NodeState::inactive, 0, "configured");
     rc = body(ctx);

@@ -43,6 +43,8 @@ struct TimeConfig {
   int steps_per_tick = 100;        ///< derived
   /// Real-time mode, for the clock master's loop: SCHED_FIFO priority (0 = none), CPU to pin
   /// to (-1 = none), mlockall. Each falls back with a warning when the system refuses it.
+  /// rt_priority > 0 also runs Cyclone DDS's own threads (receive, delivery queues, timed
+  /// events) SCHED_FIFO at rt_priority - 5 (at least 1) in every node (config/dds/loopback.xml).
   int rt_priority = 0;
   int rt_cpu = -1;
   bool rt_lock_memory = true;
