@@ -21,7 +21,9 @@ using nlohmann::json;
 
 namespace {
 
-uint32_t domain_for(int offset) { return static_cast<uint32_t>(100 + (getpid() % 40) * 3 + offset); }
+// Each test has its own offset (0..24): two tests never share a domain, and two processes of
+// the same test only when their pids agree mod 4. Stays within 100..199.
+uint32_t domain_for(int offset) { return static_cast<uint32_t>(100 + (getpid() % 4) * 25 + offset); }
 
 struct Proc {
   pid_t pid = -1;
