@@ -52,6 +52,15 @@ done
 grep -q "Capturing on" "$results/dumpcap.err" || { log "dumpcap did not start:"; cat "$results/dumpcap.err" >&2; exit 3; }
 sleep 0.3  # candump and canbusload have bound their sockets by now (they start in ms)
 
+# The malformed RPDOs are real faults on the bus: the gateway reports each device's EMCY
+# 0x8210 as a detection no scenario fault explains. So the run's scenario expects exactly
+# those two instead of none (no_false_alarm), from a copy beside the results.
+scenario_dir=$(cd "$(dirname "$scenario")" && pwd)
+sed -e "s#^spacecraft: \([^/].*\)#spacecraft: $scenario_dir/\1#" \
+    -e "s#^\( *\)- {name: no_false_alarm, .*#\1- {name: malformed_rpdos_reported, metric: fault_detections_unexpected, op: \">=\", limit: ${#inject[@]}}\n\1- {name: nothing_else_reported, metric: fault_detections_unexpected, op: \"<=\", limit: ${#inject[@]}}#" \
+    "$scenario" >"$results/scenario.yaml"
+scenario=$results/scenario.yaml
+
 t0=$(date +%s.%N)
 "$build/bin/hil" run "$scenario" --can "socketcan:$iface" --out "$results/run" --no-progress \
   >"$results/hil.stdout" 2>"$results/hil.stderr" &
