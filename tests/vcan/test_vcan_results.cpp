@@ -46,7 +46,13 @@ const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "no
                                            "can_frames", "device_boot_ms", "can_bus_frames",
                                            "can_bus_bits", "can_bus_load_pct", "can_bus_load_peak_pct",
                                            "can_bus_busy_s", "can_bus_max_wait_us", "stack_max_rss_MB",
-                                           "stack_cpu_s"};
+                                           "stack_cpu_s",
+                                           // Cyclone DDS's own heap use follows its wall-clock
+                                           // traffic (heartbeats, acknowledgements).
+                                           "loop_heap_allocations_dds",
+                                           // The bench's injected RPDOs are detections on vcan0
+                                           // only (checked by the bench run's own criteria).
+                                           "fault_detections_unexpected"};
 
 // Timing and resource figures (e2e_*, tick_*, stack_*) are wall-clock measurements too.
 bool not_physics(const std::string& key) {
