@@ -499,7 +499,12 @@ int run(node::NodeContext& ctx) {
   // The scenario's device faults, injected by SDO at their tick before its SYNC goes out (so a
   // lockstep run injects at the same tick every time), cleared at until_tick.
   // Live ones (`hil fault inject`, FaultCommand) are appended as they come.
-  std::vector<config::FaultSpec> faults = ctx.scenario.faults;
+  // Only the device and CAN families are the gateway's; sensor and process faults have their
+  // own owners (faults.hpp, FaultOwner).
+  std::vector<config::FaultSpec> faults;
+  for (const auto& f : ctx.scenario.faults) {
+    if (f.owner == config::FaultOwner::can_gateway) faults.push_back(f);
+  }
   faults.reserve(faults.size() + 64);
   std::vector<uint8_t> fault_state(faults.size(), 0);  // 0 pending, 1 injected, 2 done
   fault_state.reserve(faults.capacity());
@@ -511,6 +516,8 @@ int run(node::NodeContext& ctx) {
     while (fault_commands.take(c)) {
       node::heap::Pause pause;  // an operator's command, not the loop's steady state
       const std::string name = c.name.data(), target = c.target.data(), kind = c.kind.data();
+      // Another owner's kind is not ours to answer; an unknown kind is refused here.
+      if (const auto owner = config::fault_owner(kind); owner && *owner != config::FaultOwner::can_gateway) continue;
       bool mine = false;
       for (const auto& d : devices) {
         mine |= d.name() == target || std::find(d.thrusters.begin(), d.thrusters.end(), target) != d.thrusters.end() ||

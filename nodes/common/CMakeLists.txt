@@ -1,5 +1,6 @@
 # Configuration: scenario and spacecraft files (no DDS; the launcher and tests use it alone).
-add_library(hil_config STATIC yaml_reader.cpp spacecraft.cpp scenario.cpp device_profile.cpp faults.cpp)
+add_library(hil_config STATIC yaml_reader.cpp spacecraft.cpp scenario.cpp device_profile.cpp faults.cpp
+  faults_device.cpp faults_can.cpp faults_sensor.cpp faults_process.cpp)
 add_library(hil::config ALIAS hil_config)
 target_include_directories(hil_config PUBLIC ${HIL_SOURCE_DIR})
 target_link_libraries(hil_config PUBLIC Eigen3::Eigen yaml-cpp hil::bus_canopen)

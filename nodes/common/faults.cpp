@@ -1,32 +1,49 @@
 #include "nodes/common/faults.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <stdexcept>
 
+#include "nodes/common/faults_family.hpp"
 #include "nodes/common/scenario.hpp"
 #include "nodes/common/yaml_reader.hpp"
 
-#include <yaml-cpp/yaml.h>
-#include <algorithm>
-
 namespace hil::config {
 
+namespace fd = faults_detail;
+
+const std::vector<FaultKindInfo>& fault_catalogue() {
+  static const std::vector<FaultKindInfo> all = [] {
+    std::vector<FaultKindInfo> v;
+    for (const auto* family : {&fd::device_fault_kinds(), &fd::can_fault_kinds(), &fd::sensor_fault_kinds(),
+                               &fd::process_fault_kinds()}) {
+      v.insert(v.end(), family->begin(), family->end());
+    }
+    return v;
+  }();
+  return all;
+}
+
 const std::vector<std::string>& fault_kinds() {
-  static const std::vector<std::string> kinds{
-      "wheel_seized",     "wheel_friction_rise", "wheel_torque_loss", "wheel_speed_stuck",
-      "device_power_off", "valve_stuck_closed",  "valve_stuck_open",  "valve_degraded",
-      "gimbal_jammed",    "gimbal_encoder_glitch", "gimbal_backlash_growth"};
+  static const std::vector<std::string> kinds = [] {
+    std::vector<std::string> v;
+    for (const auto& k : fault_catalogue()) v.push_back(k.kind);
+    return v;
+  }();
   return kinds;
 }
 
-namespace {
-
-std::string known_kinds() {
-  std::string out;
-  for (const auto& k : fault_kinds()) out += (out.empty() ? "" : ", ") + k;
-  return out;
+std::optional<FaultOwner> fault_owner(const std::string& kind) {
+  for (const auto& k : fault_catalogue()) {
+    if (k.kind == kind) return k.owner;
+  }
+  return std::nullopt;
 }
+
+namespace faults_detail {
 
 std::string hex(unsigned v, int width) {
   char buf[16];
@@ -34,11 +51,10 @@ std::string hex(unsigned v, int width) {
   return buf;
 }
 
-// A number of params within [lo, hi] (open at the ends the flags say).
-double param(const YamlReader& params, const std::string& key, double def, double lo, double hi,
-             bool lo_open, bool hi_open, const std::string& unit) {
-  if (!params.has(key)) return def;
-  const YamlReader v = params.at(key);
+double FaultEntry::number(const std::string& key, double def, double lo, double hi, bool lo_open, bool hi_open,
+                          const std::string& unit) const {
+  if (!has(key)) return def;
+  const YamlReader v = params->at(key);
   const double x = v.as_double();
   const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
   if (!ok) {
@@ -48,6 +64,22 @@ double param(const YamlReader& params, const std::string& key, double def, doubl
     throw v.error(buf);
   }
   return x;
+}
+
+double FaultEntry::required(const std::string& kind, const std::string& key, double lo, double hi, bool lo_open,
+                            bool hi_open, const std::string& unit) const {
+  if (!has(key)) throw entry.error(kind + " needs params." + key);
+  return number(key, 0.0, lo, hi, lo_open, hi_open, unit);
+}
+
+}  // namespace faults_detail
+
+namespace {
+
+std::string known_kinds() {
+  std::string out;
+  for (const auto& k : fault_kinds()) out += (out.empty() ? "" : ", ") + k;
+  return out;
 }
 
 }  // namespace
@@ -69,9 +101,9 @@ std::vector<FaultSpec> parse_faults(const YamlReader& list, const Scenario& s) {
     if (!names.insert(spec.name).second) throw name.error("fault name '" + spec.name + "' used twice");
     const YamlReader kind = f.at("kind");
     spec.kind = kind.as_string();
-    bool known = false;
-    for (const auto& k : fault_kinds()) known |= k == spec.kind;
-    if (!known) throw kind.error("unknown fault kind '" + spec.kind + "' (known: " + known_kinds() + ")");
+    const auto owner = fault_owner(spec.kind);
+    if (!owner) throw kind.error("unknown fault kind '" + spec.kind + "' (known: " + known_kinds() + ")");
+    spec.owner = *owner;
 
     // Timing.
     const YamlReader at = f.at("at_s");
@@ -83,9 +115,6 @@ std::vector<FaultSpec> parse_faults(const YamlReader& list, const Scenario& s) {
     const double period_s = static_cast<double>(s.time.control_period_ns) * 1e-9;
     spec.at_tick = static_cast<uint64_t>(std::ceil(spec.at_s / period_s - 1e-9));
     if (auto until = f.find("until_s")) {
-      if (spec.kind == "device_power_off") {
-        throw until->error("device_power_off ends by itself after params.duration_ms: no until_s");
-      }
       const double u = until->as_double();
       if (!std::isfinite(u) || u <= spec.at_s || u > s.duration_s) {
         throw until->error("until_s must be in (at_s, duration_s], got " + std::to_string(u));
@@ -93,122 +122,21 @@ std::vector<FaultSpec> parse_faults(const YamlReader& list, const Scenario& s) {
       spec.until_s = u;
       spec.until_tick = static_cast<uint64_t>(std::ceil(u / period_s - 1e-9));
     }
-
-    // Target: a device of the gateway, by the name the scenario gives it.
-    const YamlReader target = f.at("target");
-    spec.target = target.as_string();
-    const GatewayDevice* dev = nullptr;
-    int channel = -1;
-    std::string devices;
-    for (const auto* g : s.nodes_of(NodeType::can_gateway)) {
-      for (const auto& d : g->gateway.devices) {
-        if (d.kind == DeviceKind::reaction_wheel) {
-          devices += (devices.empty() ? "" : ", ") + d.wheel;
-          if (d.wheel == spec.target) dev = &d, channel = 0;
-        }
-        for (std::size_t i = 0; i < d.thrusters.size(); ++i) {
-          devices += (devices.empty() ? "" : ", ") + d.thrusters[i];
-          if (d.thrusters[i] == spec.target) dev = &d, channel = static_cast<int>(i);
-        }
-        for (std::size_t i = 0; i < d.joints.size(); ++i) {
-          devices += (devices.empty() ? "" : ", ") + d.joints[i];
-          if (d.joints[i] == spec.target) dev = &d, channel = static_cast<int>(i);
-        }
-      }
-    }
-    if (dev == nullptr) {
-      throw target.error("no CAN device drives '" + spec.target + "' (devices: " +
-                         (devices.empty() ? std::string("none, the scenario has no can_gateway") : devices) + ")");
-    }
-    const std::string family = spec.kind.substr(0, spec.kind.find('_'));
-    const bool fits = (family == "wheel" && dev->kind == DeviceKind::reaction_wheel) ||
-                      (spec.kind == "device_power_off" && dev->kind == DeviceKind::reaction_wheel) ||
-                      (family == "valve" && dev->kind == DeviceKind::thruster_valve) ||
-                      (family == "gimbal" && dev->kind == DeviceKind::gimbal_motor);
-    if (!fits) {
-      throw kind.error(spec.kind + " does not apply to '" + spec.target + "', a " + device_kind_name(dev->kind) +
-                       (spec.kind == "device_power_off" ? " (power-off is emulated by the reaction wheel only)" : ""));
-    }
-    spec.device = dev->name();
-    spec.node_id = dev->node_id;
-
-    // Parameters, checked per kind; unknown ones refused.
+    spec.target = f.at("target").as_string();
     const auto params = f.find("params");
     if (params && !params->is_map()) throw params->error("params must be a mapping");
-    const YamlReader p = params ? *params : f;  // f itself has none of the keys looked up below
-    auto allow = [&](const std::set<std::string>& keys) {
-      if (params) params->check_keys(keys);
-    };
-    using W = FaultWrite;
-    if (spec.kind == "wheel_seized") {
-      allow({});
-      spec.inject = {W{0x2203, 1, 1, 1}};
-      spec.clear = {W{0x2203, 1, 0, 1}};
-    } else if (spec.kind == "wheel_friction_rise") {
-      allow({"factor"});
-      if (!params || !params->has("factor")) throw f.error("wheel_friction_rise needs params.factor");
-      const double k = param(p, "factor", 1.0, 0.0, 60.0, true, false, " x nominal");
-      spec.inject = {W{0x2203, 2, static_cast<uint32_t>(std::lround(k * 1000.0)), 2}};
-      spec.clear = {W{0x2203, 2, 1000, 2}};
-    } else if (spec.kind == "wheel_torque_loss") {
-      allow({"available"});
-      const double a = param(p, "available", 0.0, 0.0, 1.0, false, false, " of the commanded torque");
-      spec.inject = {W{0x2203, 3, static_cast<uint32_t>(std::lround(a * 1000.0)), 2}};
-      spec.clear = {W{0x2203, 3, 1000, 2}};
-    } else if (spec.kind == "wheel_speed_stuck") {
-      allow({});
-      spec.inject = {W{0x2203, 4, 1, 1}};
-      spec.clear = {W{0x2203, 4, 0, 1}};
-    } else if (spec.kind == "device_power_off") {
-      allow({"duration_ms"});
-      if (!params || !params->has("duration_ms")) throw f.error("device_power_off needs params.duration_ms");
-      const double ms = param(p, "duration_ms", 0.0, 1.0, 600000.0, false, false, " ms");
-      spec.inject = {W{0x2203, 5, static_cast<uint32_t>(std::lround(ms)), 4}};
-      spec.device_answers_inject = false;
-    } else if (family == "valve") {
-      allow(spec.kind == "valve_degraded" ? std::set<std::string>{"valves", "thrust"}
-                                          : std::set<std::string>{"valves"});
-      uint32_t mask = 0;
-      if (params && params->has("valves")) {
-        for (const auto& v : params->at("valves").elements()) {
-          const std::string n = v.as_string();
-          bool found = false;
-          for (std::size_t i = 0; i < dev->thrusters.size(); ++i) {
-            if (dev->thrusters[i] == n) mask |= 1u << i, found = true;
-          }
-          if (!found) throw v.error("'" + n + "' is not a valve of the device of '" + spec.target + "'");
-        }
-      } else {
-        mask = 1u << channel;
-      }
-      const uint8_t sub = spec.kind == "valve_stuck_closed" ? 1 : spec.kind == "valve_stuck_open" ? 2 : 3;
-      spec.inject = {W{0x2203, sub, mask, 1}};
-      spec.clear = {W{0x2203, sub, 0, 1}};
-      if (spec.kind == "valve_degraded") {
-        if (!params || !params->has("thrust")) throw f.error("valve_degraded needs params.thrust");
-        const double t = param(p, "thrust", 1.0, 0.0, 1.0, false, true, " of nominal");
-        spec.inject.push_back(W{0x2203, 4, static_cast<uint32_t>(std::lround((1.0 - t) * 1000.0)), 2});
-        spec.clear.push_back(W{0x2203, 4, 0, 2});
-      }
-    } else {  // gimbal
-      const auto axis = static_cast<uint8_t>(channel + 1);
-      if (spec.kind == "gimbal_backlash_growth") {
-        allow({"growth_deg"});
-        if (!params || !params->has("growth_deg")) throw f.error("gimbal_backlash_growth needs params.growth_deg");
-        const double g = param(p, "growth_deg", 0.0, 0.0, 1.0, true, false, " deg");
-        spec.inject = {W{0x2204, axis, static_cast<uint32_t>(std::lround(g * M_PI / 180.0 * 1e6)), 4}};
-        spec.clear = {W{0x2204, axis, 0, 4}};
-      } else {
-        allow({});
-        spec.inject = {W{0x2203, axis, spec.kind == "gimbal_jammed" ? 1u : 2u, 1}};
-        spec.clear = {W{0x2203, axis, 0, 1}};
-      }
+    const fd::FaultEntry entry{f, params, s};
+    bool handled = false;
+    for (const auto& k : fd::device_fault_kinds()) handled |= k.kind == spec.kind;
+    if (handled) {
+      fd::resolve_device_fault(spec, entry);
+    } else if (spec.owner == FaultOwner::sensors) {
+      fd::resolve_sensor_fault(spec, entry);
+    } else if (spec.owner == FaultOwner::launcher) {
+      fd::resolve_process_fault(spec, entry);
+    } else {
+      fd::resolve_can_fault(spec, entry);
     }
-    for (const auto& w : spec.inject) {
-      spec.describe += (spec.describe.empty() ? "" : ", ") + hex(w.index, 4) + "." + std::to_string(w.sub) +
-                       " = " + std::to_string(w.value);
-    }
-    spec.describe += " on node " + hex(spec.node_id, 2);
     out.push_back(std::move(spec));
   }
   return out;

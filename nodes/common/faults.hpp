@@ -28,11 +28,24 @@
 /// | `gimbal_backlash_growth` | gimbal joint | `growth_deg` (0, 1] | 0x2204.axis = growth [1e-6 rad] |
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace hil::config {
+
+/// Who injects a fault: the CAN gateway (device and CAN faults), the sensors node (sensor
+/// faults) or the launcher, `hil run` (process faults). Each owner takes the scenario's faults
+/// of its kinds and answers the live FaultCommands of its kinds.
+enum class FaultOwner : uint8_t { can_gateway, sensors, launcher };
+
+/// One catalogue entry: the kind, who injects it, and one line for --help and errors.
+struct FaultKindInfo {
+  std::string kind;
+  FaultOwner owner = FaultOwner::can_gateway;
+  std::string help;
+};
 
 /// One SDO expedited download: index, sub-index, value, size in bytes (1, 2 or 4).
 struct FaultWrite {
@@ -56,10 +69,19 @@ struct FaultSpec {
   std::vector<FaultWrite> inject, clear;  ///< what the gateway writes at at_tick / until_tick
   bool device_answers_inject = true;    ///< false: the device goes silent (power off) on the write
   std::string describe;        ///< one line for people ("0x2203.2 = 5000 on node 0x11")
+  FaultOwner owner = FaultOwner::can_gateway;  ///< who injects it (by kind)
+  /// Resolved numeric parameters of the non-SDO families (CAN, sensor, process faults), by
+  /// parameter name, in the units the family documents; absent keys took their defaults.
+  std::map<std::string, double> num;
+  std::vector<uint32_t> ids;  ///< CAN faults: the CAN ids concerned (empty: all)
 };
 
 /// Every catalogue kind, for error messages and --help.
 [[nodiscard]] const std::vector<std::string>& fault_kinds();
+/// The whole catalogue, every family.
+[[nodiscard]] const std::vector<FaultKindInfo>& fault_catalogue();
+/// Who injects `kind`; none for a kind not in the catalogue.
+[[nodiscard]] std::optional<FaultOwner> fault_owner(const std::string& kind);
 
 struct Scenario;
 class YamlReader;

@@ -18,6 +18,8 @@ add_executable(test_laws_no_alloc test_laws_no_alloc.cpp
   ${HIL_SOURCE_DIR}/nodes/common/spacecraft.cpp
   ${HIL_SOURCE_DIR}/nodes/common/device_profile.cpp
   ${HIL_SOURCE_DIR}/nodes/common/faults.cpp
+  ${HIL_SOURCE_DIR}/nodes/common/faults_device.cpp ${HIL_SOURCE_DIR}/nodes/common/faults_can.cpp
+  ${HIL_SOURCE_DIR}/nodes/common/faults_sensor.cpp ${HIL_SOURCE_DIR}/nodes/common/faults_process.cpp
   ${HIL_SOURCE_DIR}/nodes/common/yaml_reader.cpp)
 target_compile_definitions(test_laws_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
   HIL_SOURCE_CONFIG_DIR="${HIL_SOURCE_DIR}/config")
