@@ -3,6 +3,8 @@ add_library(hil_bus_can STATIC
   bus_load.hpp
   channel.cpp
   channel.hpp
+  fault_channel.cpp
+  fault_channel.hpp
   frame.cpp
   frame.hpp
   sim_bus.cpp

@@ -12,10 +12,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <ctime>
 #include <mutex>
 #include <thread>
 
 #include "bus/can/channel.hpp"
+#include "bus/can/fault_channel.hpp"
 #include "bus/canopen/sync.hpp"
 #include "nodes/can_gateway/device_bridge.hpp"
 #include "nodes/can_gateway/master_link.hpp"
@@ -56,6 +58,28 @@ std::vector<uint8_t> value_bytes(const config::SdoWrite& w) {
   return {f.data, f.data + e.bytes};
 }
 
+// WheelTelemetry / GimbalTelemetry status bit the gateway sets (above the device's 16-bit status
+// word) when it publishes a tick whose answer never arrived: the values are the last received.
+using msg::kTelemetryStale;
+// Lockstep: how long (wall) a device may take to answer the n-th SYNC before its answer counts
+// as lost. Normally the answer is in within a millisecond; 250 ms rides through a loaded
+// two-core machine running several benches at once (seen: over 100 ms), and the first SYNCs,
+// which find every process still warming up, get 2 s.
+constexpr int64_t lockstep_answer_window_ns(uint64_t n) { return n < 2 ? 2'000'000'000 : 250'000'000; }
+// Detections the gateway makes itself (besides the master's heartbeat and EMCY events):
+constexpr int64_t kLateHopNs = 50'000'000;   // telemetry_late: a set this long after its SYNC ...
+constexpr int kLateSetsInARow = 3;           // ... so many times in a row
+constexpr uint64_t kRejectedPerWindow = 2;   // frames_rejected: malformed frames of a device per window
+constexpr uint64_t kForeignPerWindow = 20;   // babbling: frames of ids 0x001..0x07F per window
+constexpr int64_t kDetectWindowNs = 1'000'000'000;
+
+// FNV-1a of a fault's name: the seed of its frame-fault stream (same name, same frames hit).
+uint64_t name_seed(const std::string& n) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (char c : n) h = (h ^ static_cast<uint8_t>(c)) * 0x100000001b3ULL;
+  return h;
+}
+
 struct DeviceState {
   msg::DeviceHealth health{};
   bool dirty = true;
@@ -64,12 +88,17 @@ struct DeviceState {
 int run(node::NodeContext& ctx) {
   const auto& devices = ctx.entry->gateway.devices;
   const auto& sc = ctx.scenario.spacecraft;
-  auto can = can::open_channel(ctx.opts.can);
+  // Frame faults (can_frame_drop / delay / corrupt) act in this decorator, on both directions of
+  // the gateway's traffic, whatever the backend (fault_channel.hpp).
+  auto can = std::make_unique<can::FaultChannel>(can::open_channel(ctx.opts.can));
 
   std::vector<can_gateway::DeviceBridge> bridges;
   bridges.reserve(devices.size());
   std::vector<can_filter> filters = {{0x700, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG},   // heartbeats
-                                     {0x080, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG}};  // EMCY
+                                     {0x080, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG},   // EMCY
+                                     // 0x000..0x07F: only the master sends NMT; the rest no node
+                                     // sends, so anything heard there is a babbling node.
+                                     {0x000, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG}};
   for (const auto& d : devices) {
     bridges.emplace_back(d);
     filters.push_back({0x580u + d.node_id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
@@ -131,8 +160,21 @@ int run(node::NodeContext& ctx) {
     timing.add("can_sync_to_telemetry_" + bridges[i].device().name(), msg::TimingKind::can_hop, can_hop[i]);
   }
   uint64_t unattributed = 0;
+  // The gateway's own detectors' inputs, from the receive thread.
+  std::vector<std::atomic<uint64_t>> rejected_by(devices.size());  // malformed frames per device
+  for (auto& r : rejected_by) r = 0;
+  std::atomic<uint64_t> foreign_rx{0};  // frames of ids 0x001..0x07F
+  std::vector<int> late_run(bridges.size(), 0);  // sets in a row later than kLateHopNs (tel_mutex)
+  std::vector<std::atomic<int64_t>> late_pending(bridges.size());  // [ns] hop of the set that made the run
+  for (auto& l : late_pending) l = 0;
+  auto device_of_id = [&](uint32_t id) -> int {
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      if (devices[i].node_id == (id & 0x7Fu)) return static_cast<int>(i);
+    }
+    return -1;
+  };
 
-  auto publish_telemetry = [&](can_gateway::DeviceBridge& b, uint64_t tick, int64_t t_ns) {
+  auto publish_telemetry = [&](can_gateway::DeviceBridge& b, uint64_t tick, int64_t t_ns, bool stale = false) {
     using TF = can_gateway::TelemetryField;
     const auto& d = b.device();
     const auto& t = b.telemetry();
@@ -143,7 +185,7 @@ int run(node::NodeContext& ctx) {
       w.t_ns = t_ns;
       w.speed_rad_s = t.get(TF::speed_rad_s, 0);
       w.torque_Nm = t.get(TF::torque_Nm, 0);
-      w.status = static_cast<uint32_t>(t.get(TF::status, 0));
+      w.status = static_cast<uint32_t>(t.get(TF::status, 0)) | (stale ? kTelemetryStale : 0u);
       if (telemetry.write(w)) ++samples_out;
       if (d.effect_from_telemetry) {
         msg::WheelEffect e{};
@@ -181,7 +223,7 @@ int run(node::NodeContext& ctx) {
         g.angle_rad = t.get(TF::angle_rad, a);
         g.rate_rad_s = t.get(TF::rate_rad_s, a);
         g.torque_Nm = t.get(TF::torque_Nm, a);
-        g.status = static_cast<uint32_t>(t.get(TF::status, a));
+        g.status = static_cast<uint32_t>(t.get(TF::status, a)) | (stale ? kTelemetryStale : 0u);
         if (gimbal_telemetry.write(g)) ++samples_out;
         if (d.effect_from_telemetry) {
           msg::GimbalEffect e{};
@@ -208,19 +250,28 @@ int run(node::NodeContext& ctx) {
       if (st != can::Status::ok) continue;
       ++frames_rx;
       const uint32_t id = rx.frame.can_id & CAN_SFF_MASK;
+      if (id > 0x000 && id < 0x080) {
+        ++foreign_rx;
+        continue;
+      }
       bool pdo = false;
       {
         std::lock_guard lock(tel_mutex);
         for (auto& b : bridges) {
           if (!b.owns(id)) continue;
           pdo = true;
+          const auto bi = static_cast<std::size_t>(&b - bridges.data());
           if (!b.on_tpdo(rx.frame)) {
+            ++rejected_by[bi];
             if (rejected++ < 10) spdlog::warn("malformed TPDO 0x{:03x} from node {} (dlc {})", id, b.node_id(), rx.frame.can_dlc);
           } else if (b.tick_complete()) {
             // The n-th complete set answers the n-th SYNC sent.
             const uint64_t n = b.sets();
             if (n < sync_sent_ns.size()) {
-              can_hop[static_cast<std::size_t>(&b - bridges.data())].add(node::monotonic_ns() - sync_sent_ns[n]);
+              const int64_t hop = node::monotonic_ns() - sync_sent_ns[n];
+              can_hop[bi].add(hop);
+              late_run[bi] = hop > kLateHopNs ? late_run[bi] + 1 : 0;
+              if (late_run[bi] == kLateSetsInARow) late_pending[bi] = hop;
             }
             if (n < sync_ticks.size()) {
               publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second);
@@ -234,8 +285,9 @@ int run(node::NodeContext& ctx) {
         }
       }
       if (pdo) continue;
-      if (link.feed(rx.frame, node::monotonic_ns()) == canopen::RxResult::rejected && rejected++ < 10) {
-        spdlog::warn("malformed frame 0x{:03x} dlc {}", id, rx.frame.can_dlc);
+      if (link.feed(rx.frame, node::monotonic_ns()) == canopen::RxResult::rejected) {
+        if (const int di = device_of_id(id); di >= 0) ++rejected_by[static_cast<std::size_t>(di)];
+        if (rejected++ < 10) spdlog::warn("malformed frame 0x{:03x} dlc {}", id, rx.frame.can_dlc);
       }
     }
   });
@@ -281,16 +333,9 @@ int run(node::NodeContext& ctx) {
   std::vector<bool> telemetry_lost(devices.size(), false);
   auto fault_event = [&](msg::FaultEventKind what, const std::string& fault, const std::string& target,
                          const std::string& kind, const std::string& message) {
-    msg::FaultEvent e{};
-    e.t_ns = last_t_ns;
-    e.tick = last_tick;
-    e.what = what;
-    msg::set_text(e.node, ctx.opts.name);
-    msg::set_text(e.fault, fault);
-    msg::set_text(e.target, target);
-    msg::set_text(e.kind, kind);
-    msg::set_text(e.message, message);
-    if (fault_events.write(e)) ++fault_events_sent;
+    if (fault_events.write(msg::make_fault_event(what, last_t_ns, last_tick, ctx.opts.name, fault, target, kind, message))) {
+      ++fault_events_sent;
+    }
     else ctx.health->count_error();
   };
   auto handle_events = [&](bool log_boot) {
@@ -548,8 +593,83 @@ int run(node::NodeContext& ctx) {
     }
   };
   uint64_t faults_injected = 0, fault_writes_failed = 0;
-  auto write_all = [&](const config::FaultSpec& f, const std::vector<config::FaultWrite>& ws, bool answers) {
-    for (const auto& w : ws) {
+  // CAN faults: frame faults are rules of the fault channel (slot per fault), a babbling node
+  // is a channel of its own on the same bus, flooding from a thread (one at a time).
+  std::vector<int> can_slot;
+  struct Babbler {
+    std::unique_ptr<can::Channel> ch;
+    std::atomic<bool> stop{false};
+    std::atomic<uint64_t> sent{0};
+    std::thread th;
+    std::size_t fault = 0;
+    ~Babbler() {
+      stop = true;
+      if (th.joinable()) th.join();
+    }
+  };
+  std::unique_ptr<Babbler> babbler;
+  uint64_t babbled = 0;
+  auto is_can_kind = [](const std::string& k) { return k.rfind("can_frame_", 0) == 0 || k == "can_babbling"; };
+  auto inject_can = [&](std::size_t i) -> std::string {
+    const auto& f = faults[i];
+    if (can_slot.size() < faults.size()) can_slot.resize(faults.size(), -1);
+    if (f.kind == "can_babbling") {
+      if (babbler) return "a babbling node (" + faults[babbler->fault].name + ") is already on the bus";
+      auto b = std::make_unique<Babbler>();
+      b->ch = can::open_channel(ctx.opts.can);
+      b->fault = i;
+      const auto id = static_cast<canid_t>(f.num.at("id"));
+      const auto period_ns = static_cast<int64_t>(1e9 / f.num.at("rate_hz"));
+      b->th = std::thread([bb = b.get(), id, period_ns] {
+        can_frame fr{};
+        fr.can_id = id;
+        fr.can_dlc = 8;
+        std::fill(std::begin(fr.data), std::end(fr.data), uint8_t{0xFF});
+        timespec next{};
+        ::clock_gettime(CLOCK_MONOTONIC, &next);
+        while (!bb->stop) {
+          if (bb->ch->send(fr) == can::Status::ok) ++bb->sent;
+          next.tv_nsec += period_ns;
+          while (next.tv_nsec >= 1'000'000'000) {
+            next.tv_nsec -= 1'000'000'000;
+            ++next.tv_sec;
+          }
+          ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+        }
+      });
+      babbler = std::move(b);
+      return {};
+    }
+    can::FrameFaultRule r;
+    r.kind = f.kind == "can_frame_drop"    ? can::FrameFaultKind::drop
+             : f.kind == "can_frame_delay" ? can::FrameFaultKind::delay
+                                           : can::FrameFaultKind::corrupt;
+    r.fraction = f.num.at("fraction");
+    if (const auto d = f.num.find("delay_ms"); d != f.num.end()) r.delay_ns = static_cast<int64_t>(d->second * 1e6);
+    if (const auto b = f.num.find("bits"); b != f.num.end()) r.bits = static_cast<uint8_t>(b->second);
+    r.directions = static_cast<uint8_t>(f.num.at("direction"));
+    r.seed = name_seed(f.name);
+    for (uint32_t id : f.ids) {
+      if (r.id_count < r.ids.size()) r.ids[r.id_count++] = id;
+    }
+    r.invert_ids = f.num.count("ids_inverted") != 0;
+    can_slot[i] = can->add_rule(r);
+    return can_slot[i] < 0 ? std::string("all ") + std::to_string(can::kMaxFaultRules) + " frame-fault slots are in use"
+                           : std::string();
+  };
+  auto clear_can = [&](std::size_t i) -> std::string {
+    if (faults[i].kind == "can_babbling") {
+      if (babbler && babbler->fault == i) {
+        babbled += babbler->sent;
+        babbler.reset();
+      }
+      return {};
+    }
+    if (i < can_slot.size()) can->remove_rule(can_slot[i]);
+    return {};
+  };
+  auto write_all = [&](const config::FaultSpec& f, const std::vector<config::FaultWrite>& writes, bool answers) {
+    for (const auto& w : writes) {
       std::vector<uint8_t> bytes(w.size);
       for (std::size_t b = 0; b < w.size; ++b) bytes[b] = static_cast<uint8_t>(w.value >> (8 * b));
       const auto r = link.download(f.node_id, w.index, w.sub, bytes, answers ? 200 : 20);
@@ -562,7 +682,7 @@ int run(node::NodeContext& ctx) {
       const auto& f = faults[i];
       if (fault_state[i] == 0 && tick >= f.at_tick) {
         node::heap::Pause pause;  // the bench acting, not the loop
-        const std::string err = write_all(f, f.inject, f.device_answers_inject);
+        const std::string err = is_can_kind(f.kind) ? inject_can(i) : write_all(f, f.inject, f.device_answers_inject);
         fault_state[i] = f.until_tick ? 1 : 2;
         if (err.empty()) {
           ++faults_injected;
@@ -571,17 +691,19 @@ int run(node::NodeContext& ctx) {
         } else {
           ++fault_writes_failed;
           ctx.health->count_error();
-          spdlog::error("fault {}: device {} refused the injection: {}", f.name, f.device, err);
-          fault_event(msg::FaultEventKind::rejected, f.name, f.device, f.kind, "device refused: " + err);
+          spdlog::error("fault {}: {} refused the injection: {}", f.name, f.device, err);
+          fault_event(msg::FaultEventKind::rejected, f.name, f.device, f.kind,
+                      (is_can_kind(f.kind) ? "refused: " : "device refused: ") + err);
           fault_state[i] = 2;
         }
       } else if (fault_state[i] == 1 && f.until_tick && tick >= *f.until_tick) {
         node::heap::Pause pause;
-        const std::string err = write_all(f, f.clear, true);
+        const std::string err = is_can_kind(f.kind) ? clear_can(i) : write_all(f, f.clear, true);
         fault_state[i] = 2;
         if (err.empty()) {
           spdlog::info("fault {} cleared at tick {}", f.name, tick);
-          fault_event(msg::FaultEventKind::cleared, f.name, f.device, f.kind, "healthy values written back");
+          fault_event(msg::FaultEventKind::cleared, f.name, f.device, f.kind,
+                      is_can_kind(f.kind) ? "CAN fault removed" : "healthy values written back");
         } else {
           ++fault_writes_failed;
           spdlog::error("fault {}: clearing on device {} failed: {}", f.name, f.device, err);
@@ -638,10 +760,9 @@ int run(node::NodeContext& ctx) {
     // Telemetry lost: in lockstep every device's answer to the previous SYNC must be in before
     // the next SYNC goes out (CAN follows the tick; the wait is bounded and normally nil, the
     // answer arrives long before the next tick's commands); a device that has not answered
-    // within kLockstepAnswerMs is lost at this tick. In real time a device is lost once it has
+    // within lockstep_answer_window_ns() is lost at this tick. In real time a device is lost once it has
     // answered none of the last kTelemetryLostSyncs SYNCs.
     constexpr uint64_t kTelemetryLostSyncs = 3;
-    constexpr int64_t kLockstepAnswerMs = 100;
     const bool lockstep = ctx.scenario.time.mode == config::TimeMode::lockstep;
     for (std::size_t i = 0; i < bridges.size(); ++i) {
       auto& b = bridges[i];
@@ -652,7 +773,7 @@ int run(node::NodeContext& ctx) {
       };
       uint64_t late = behind();
       if (lockstep && late > 0 && !telemetry_lost[i]) {
-        const int64_t give_up = node::monotonic_ns() + kLockstepAnswerMs * 1'000'000;
+        const int64_t give_up = node::monotonic_ns() + lockstep_answer_window_ns(b.sets());
         while ((late = behind()) > 0 && node::monotonic_ns() < give_up && !node::stop_requested()) {
           std::this_thread::sleep_for(std::chrono::microseconds(50));
         }
@@ -696,6 +817,94 @@ int run(node::NodeContext& ctx) {
     if (++sync_tx == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
     have_wc = have_tc = have_gc = false;
   };
+  // The gateway's own detectors, on the main thread (events carry the current tick):
+  //  - lockstep: a device whose answer to a SYNC is not in lockstep_answer_window_ns() after it while its
+  //    heartbeat is fine lost that answer (a frame fault): the tick's telemetry goes out with the
+  //    last values, flagged kTelemetryStale, so the flight software does not wait for it, and the
+  //    device's next set answers the next SYNC (telemetry_lost);
+  //  - telemetry_late: kLateSetsInARow sets in a row later than kLateHopNs after their SYNC;
+  //  - frames_rejected: kRejectedPerWindow malformed frames of one device within a window;
+  //  - babbling: kForeignPerWindow frames within a window on ids 0x001..0x07F, which no node sends.
+  const bool lockstep_run = ctx.scenario.time.mode == config::TimeMode::lockstep;
+  uint64_t sets_given_up = 0, detections_rejected = 0, detections_babbling = 0, detections_late = 0;
+  std::vector<uint64_t> rejected_mark(devices.size(), 0);
+  std::vector<bool> rejected_alarm(devices.size(), false);
+  uint64_t foreign_mark = 0;
+  bool babbling_alarm = false;
+  int64_t window_end = 0;
+  auto detect = [&] {
+    const int64_t now = node::monotonic_ns();
+    if (lockstep_run) {
+      for (std::size_t i = 0; i < bridges.size(); ++i) {
+        auto& b = bridges[i];
+        if (!b.has_synchronous_telemetry() || !state[i].health.heartbeat_ok) continue;
+        uint64_t n = 0;
+        bool gave_up = false;
+        {
+          std::lock_guard lock(tel_mutex);
+          n = b.sets();
+          if (n < sync_sent_ns.size() && n < sync_ticks.size() && now - sync_sent_ns[n] > lockstep_answer_window_ns(n)) {
+            publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second, true);
+            b.resync(n + 1);
+            gave_up = true;
+          }
+        }
+        if (!gave_up) continue;
+        ++sets_given_up;
+        if (telemetry_lost[i]) continue;
+        telemetry_lost[i] = true;
+        node::heap::Pause pause;
+        fault_event(msg::FaultEventKind::detected, "", b.device().name(), "telemetry_lost",
+                    fmt::format("node {}: no answer to SYNC {} within {} ms: its last values published, flagged stale",
+                                b.device().node_id, n, lockstep_answer_window_ns(n) / 1'000'000));
+        spdlog::warn("device {} (node {}): no answer to SYNC {} (heartbeat fine): telemetry published stale",
+                     b.device().name(), b.device().node_id, n);
+      }
+    }
+    for (std::size_t i = 0; i < bridges.size(); ++i) {
+      const int64_t hop = late_pending[i].exchange(0);
+      if (hop == 0) continue;
+      ++detections_late;
+      node::heap::Pause pause;
+      fault_event(msg::FaultEventKind::detected, "", bridges[i].device().name(), "telemetry_late",
+                  fmt::format("node {}: {} telemetry sets in a row later than {} ms after their SYNC (last {:.1f} ms)",
+                              bridges[i].device().node_id, kLateSetsInARow, kLateHopNs / 1'000'000,
+                              static_cast<double>(hop) * 1e-6));
+      spdlog::warn("device {}: telemetry late ({:.1f} ms after its SYNC)", bridges[i].device().name(),
+                   static_cast<double>(hop) * 1e-6);
+    }
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      const uint64_t got = rejected_by[i] - rejected_mark[i];
+      if (got >= kRejectedPerWindow && !rejected_alarm[i]) {
+        rejected_alarm[i] = true;
+        ++detections_rejected;
+        node::heap::Pause pause;
+        fault_event(msg::FaultEventKind::detected, "", devices[i].name(), "frames_rejected",
+                    fmt::format("node {}: {} malformed frames within {} s", devices[i].node_id, got,
+                                kDetectWindowNs / 1'000'000'000));
+        spdlog::warn("device {} (node {}): {} malformed frames within a second", devices[i].name(), devices[i].node_id, got);
+      }
+    }
+    const uint64_t foreign = foreign_rx - foreign_mark;
+    if (foreign >= kForeignPerWindow && !babbling_alarm) {
+      babbling_alarm = true;
+      ++detections_babbling;
+      node::heap::Pause pause;
+      fault_event(msg::FaultEventKind::detected, "", "bus", "babbling",
+                  fmt::format("{} frames within {} s on ids 0x001..0x07F, which no node sends", foreign,
+                              kDetectWindowNs / 1'000'000'000));
+      spdlog::warn("CAN bus: {} frames on ids no node sends: a babbling node", foreign);
+    }
+    if (now >= window_end) {  // a new window; an alarm re-arms after a quiet one
+      for (std::size_t i = 0; i < devices.size(); ++i) {
+        if (rejected_by[i] == rejected_mark[i]) rejected_alarm[i] = false;
+        rejected_mark[i] = rejected_by[i];
+      }
+      if (foreign_rx == foreign_mark) babbling_alarm = false;
+      foreign_mark = foreign_rx;
+      window_end = now + kDetectWindowNs;
+    }
+  };
   int64_t next_service = 0;
   while (!node::stop_requested() && !can_closed) {
     (void)ws.wait(std::chrono::milliseconds(10));
@@ -723,6 +932,7 @@ int run(node::NodeContext& ctx) {
       flush();
       if (!progressed) break;
     }
+    detect();
     const int64_t now = node::monotonic_ns();
     if (now >= next_service) {
       link.service(now);
@@ -735,6 +945,10 @@ int run(node::NodeContext& ctx) {
     }
   }
   node::heap::unwatch_this_thread();
+  if (babbler) {
+    babbled += babbler->sent;
+    babbler.reset();
+  }
   stop_rx();
   timing.publish(last_t_ns);
   timing.write(ctx.metrics);
@@ -773,6 +987,17 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("fault_events", static_cast<double>(fault_events_sent));
   ctx.metrics.counter("fault_commands_rejected", static_cast<double>(fault_commands_rejected));
   ctx.metrics.counter("device_restarts", static_cast<double>(restarts));
+  const auto fs = can->fault_stats();
+  ctx.metrics.counter("can_fault_frames_dropped", static_cast<double>(fs.dropped));
+  ctx.metrics.counter("can_fault_frames_delayed", static_cast<double>(fs.delayed));
+  ctx.metrics.counter("can_fault_frames_corrupted", static_cast<double>(fs.corrupted));
+  ctx.metrics.counter("can_fault_delay_overflows", static_cast<double>(fs.overflowed));
+  ctx.metrics.counter("can_babbling_frames_sent", static_cast<double>(babbled));
+  ctx.metrics.counter("can_foreign_frames_rx", static_cast<double>(foreign_rx));
+  ctx.metrics.counter("telemetry_sets_given_up", static_cast<double>(sets_given_up));
+  ctx.metrics.counter("detections_telemetry_late", static_cast<double>(detections_late));
+  ctx.metrics.counter("detections_frames_rejected", static_cast<double>(detections_rejected));
+  ctx.metrics.counter("detections_babbling", static_cast<double>(detections_babbling));
   return can_closed ? 1 : 0;
 }
 

@@ -1,0 +1,58 @@
+# CAN frame faults on the walking-skeleton spacecraft while it damps its rate with two wheels,
+# injected in the gateway's fault channel (bus/can/fault_channel.hpp):
+#  - 20..23 s: 20 % of rw_x's TPDO1 (0x191, speed and torque) lost on their way to the gateway.
+#    In lockstep the gateway gives a missing answer up 100 ms after its SYNC (the heartbeat is
+#    fine, so the device is alive: one frame was lost), publishes the tick with the last values
+#    flagged stale and reports telemetry_lost;
+#    The flight software's wheel FDIR then sees the stale speeds as a bearing residual and
+#    isolates rw_x (a detection of its own, on rw_x);
+#  - 60..90 s: every heartbeat of rw_y (0x712) received with one payload bit flipped: the state
+#    byte is no NMT state any more and the master rejects it (frames_rejected), or it reads as
+#    another state (a change of state), and with no valid heartbeat left the consumer times out
+#    (heartbeat_lost). Heartbeats are wall-time (100 ms) and this lockstep run is many times
+#    faster than real time, hence the long window and the detection latency in sim time;
+#  - 40..42 s: rw_y's TPDO1 150 ms late, beyond the 100 ms answer window: telemetry_lost at the
+#    first tick (the tick goes out stale), then each late set counts for a later SYNC
+#    (CANopen numbers no synchronous TPDO) and telemetry_late reports the lateness.
+# The same frames are hit on every run (the rules' streams are seeded by the faults' names).
+scenario: can_frame_faults
+description: skeleton damping with lost, corrupted and late CAN frames
+spacecraft: ../../spacecraft/two_wheel_skeleton.yaml
+duration_s: 95
+time:
+  mode: lockstep
+  physics_rate_hz: 1000
+  control_rate_hz: 10
+initial_state:
+  q_BN: [1, 0, 0, 0]
+  omega_BN_B_deg_s: [0.6017, -0.5014, 0.6217]   # |omega| = 1 deg/s
+  wheel_momentum_Nms: [0.6, 0.8]                # |h| = 1 N m s
+adcs:
+  law: two_wheel_damping
+  damping_gain_Nms_per_rad: [3.0, 3.0]
+nodes:
+  - {name: dynamics, type: dynamics}
+  - {name: sensors, type: sensors}
+  - {name: adcs, type: adcs}
+  - name: can-gateway
+    type: can-gateway
+    params:
+      devices:
+        - {wheel: rw_x, node_id: 0x11}
+        - {wheel: rw_y, node_id: 0x12}
+  - {name: rw-x, type: rw-driver, params: {wheel: rw_x, node_id: 0x11}}
+  - {name: rw-y, type: rw-driver, params: {wheel: rw_y, node_id: 0x12}}
+faults:
+  - {name: rw_x_tpdo_lost, target: rw_x, kind: can_frame_drop, at_s: 20, until_s: 23,
+     params: {fraction: 0.2, ids: [0x191], direction: rx}}
+  - {name: rw_y_tpdo_late, target: rw_y, kind: can_frame_delay, at_s: 40, until_s: 42,
+     params: {delay_ms: 150, ids: [0x192], direction: rx}}
+  - {name: rw_y_hb_corrupt, target: rw_y, kind: can_frame_corrupt, at_s: 60, until_s: 90,
+     params: {bits: 1, ids: [0x712], direction: rx}}
+criteria:
+  - {name: all_injected, metric: faults_injected, op: ">=", limit: 3}
+  - {name: all_detected, metric: faults_detected, op: ">=", limit: 3}
+  - {name: detected_within_25s, metric: fault_detection_latency_max_s, op: "<=", limit: 25.0}
+  - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
+  - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}
+  - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
