@@ -3,11 +3,14 @@
 #include "nodes/common/heap_watch.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
 #include "bus/canopen/eds.hpp"
 #include "bus/canopen/sync.hpp"
+#include "bus/dds/topics.hpp"
 
 namespace hil::node {
 
@@ -38,6 +41,14 @@ CanopenDevice::CanopenDevice(NodeContext& ctx, const canopen::Eds& eds, uint8_t 
                                      {0x700, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG}};
   for (uint32_t base : {0x200u, 0x300u, 0x400u, 0x500u}) filters.push_back(exact(base + node_id));
   can_->set_filters(filters);
+  if (node_->od().find_object(kBusOffTestHook) != nullptr) {
+    node_->od().set_write_hook(kBusOffTestHook, [this](const canopen::WriteRequest& r) {
+      uint32_t v = 0;
+      for (std::size_t i = 0; i < r.data.size() && i < 4; ++i) v |= static_cast<uint32_t>(r.data[i]) << (8 * i);
+      if (v > 0 && r.origin == canopen::WriteOrigin::sdo) bus_off_request_us_ = v;
+      return canopen::AbortCode::none;
+    });
+  }
 }
 
 CanopenDevice::~CanopenDevice() = default;
@@ -72,7 +83,62 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
 
   uint64_t tick = 0, rejected = 0, mismatches = 0, rx_errors = 0, stopped_syncs = 0;
   uint64_t off_syncs = 0, off_frames = 0;
+  // Rejoining a lockstep run in progress (HIL_RESTART, set by `hil run` for a restarted node).
+  // The plant waits at its newest SimClock tick for this device's effect, whose SYNC this
+  // process never saw: answer it as a SYNC missed while down (model not enabled), then take
+  // the tick numbering from the SYNC counter, since this process did not count from tick 0.
+  bool rejoined = false;
+  if (std::getenv("HIL_RESTART") != nullptr && ctx_.scenario.time.mode == config::TimeMode::lockstep) {
+    dds::Reader<msg::SimClock> clock(*ctx_.participant);
+    msg::SimClock c{};
+    bool have = false;
+    for (const int64_t until = monotonic_ns() + 2'000'000'000; !have && !stop_requested() && monotonic_ns() < until;) {
+      while (clock.take(c)) have = true;
+      if (!have) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (have && !c.end) {
+      const int64_t now = monotonic_ns();
+      if (before_sync) before_sync(c.tick);
+      model_.begin_sync(c.tick);
+      model_.step(c.tick, false, now);
+      if (after_sync) after_sync(c.tick);
+      tick = c.tick + 1;
+      rejoined = true;
+      spdlog::info("rejoining the run at tick {}: answered the plant for it as a SYNC missed while down", c.tick);
+    }
+  }
   DevicePower power(node, model_);
+  // Bus-off (see the header): until bus_off_until_ns the node neither sends nor hears.
+  bool bus_off = false, emcy_to_reset = false;
+  int64_t bus_off_until_ns = 0;
+  uint64_t bus_offs = 0, bus_off_frames = 0, bus_off_dropped = 0;
+  // After a frame the node processed: a bus-off the hook asked for starts now.
+  auto take_bus_off = [&](int64_t now) {
+    if (bus_off_request_us_ == 0) return;
+    const uint32_t us = bus_off_request_us_;
+    bus_off_request_us_ = 0;
+    bus_off = true;
+    bus_off_until_ns = now + int64_t{us} * 1000;
+    ++bus_offs;
+    bus_off_dropped += node.tx().size();
+    node.tx().clear();
+    heap::Pause pause;  // the injected fault's log, not the loop's own work
+    spdlog::warn("CANopen node {} bus-off for {:.3f} ms: silent until its controller recovers", node.node_id(),
+                 static_cast<double>(us) * 1e-3);
+  };
+  // Recovery when the time is up; returns whether the node is on the bus.
+  auto update_bus_off = [&](int64_t now) {
+    if (!bus_off) return true;
+    if (now < bus_off_until_ns) return false;
+    bus_off = false;
+    (void)node.od().set<uint32_t>(kBusOffTestHook, 0, 0);
+    const uint8_t mfr[5] = {0, 0, 0, 0, 0};
+    (void)node.raise_emcy(0x8140, 0x11, mfr, now);
+    emcy_to_reset = true;
+    heap::Pause pause;
+    spdlog::info("CANopen node {} recovered from bus-off: EMCY 0x8140", node.node_id());
+    return true;
+  };
   int rc = 0;
   can::RxFrame rx{};
   // The supply switch (DevicePower): takes the model's power-cut request, powers up when the
@@ -83,6 +149,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     if (on != was_on) {
       heap::Pause pause;  // the injected fault's log, not the loop's own work
       if (on) {
+        bus_off = emcy_to_reset = false;  // a power cycle resets the controller too
         spdlog::info("CANopen node {} powered up again after a power cut: boot-up, pre-operational",
                      node.node_id());
       } else {
@@ -103,11 +170,33 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       if (on) (void)node.on_frame(f, now);
       return;
     }
+    if (rejoined && *counter != 0 && *counter != sync_counter_for_tick(tick)) {
+      // The tick the counter names (tick % 240 + 1), nearest to ours.
+      const uint64_t want = (tick - tick % 240) + (*counter - 1u);
+      uint64_t best = want;
+      for (uint64_t c : {want + 240, want >= 240 ? want - 240 : want}) {
+        const auto d = [&](uint64_t x) { return x > tick ? x - tick : tick - x; };
+        if (d(c) < d(best)) best = c;
+      }
+      heap::Pause pause;
+      spdlog::info("SYNC counter {}: tick {} (was {})", *counter, best, tick);
+      tick = best;
+    }
     if (*counter != 0 && *counter != sync_counter_for_tick(tick) && mismatches++ < 10) {
       spdlog::warn("SYNC counter {} does not match tick {}", *counter, tick);
     }
     if (before_sync) before_sync(tick);
-    if (on) {
+    if (on && !update_bus_off(now)) {
+      // Off the bus: the SYNC is the emulation's clock, not a frame the node received.
+      model_.begin_sync(tick);
+      model_.step(tick, node.state() == canopen::NmtState::operational, now);
+      bus_off_dropped += node.tx().size();
+      node.tx().clear();
+    } else if (on) {
+      if (emcy_to_reset) {
+        emcy_to_reset = false;
+        (void)node.clear_emcy(0x8140, now);
+      }
       model_.begin_sync(tick);
       (void)node.on_frame(f, now);
       if (!model_.synced()) {
@@ -133,6 +222,9 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     if (!power.on()) {
       const int64_t left = power.on_at_ns() - monotonic_ns();
       timeout_ms = static_cast<int>(std::clamp<int64_t>((left + 999'999) / 1'000'000, 0, 5));
+    } else if (bus_off) {
+      const int64_t left = bus_off_until_ns - monotonic_ns();
+      timeout_ms = static_cast<int>(std::clamp<int64_t>((left + 999'999) / 1'000'000, 0, 5));
     }
     const can::Status st = can_->receive(rx, timeout_ms);
     const int64_t now = monotonic_ns();
@@ -150,22 +242,30 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
         run_sync(f, now, on);
       } else if (!on) {
         ++off_frames;  // a dead device hears nothing
-      } else if (node.on_frame(f, now) == canopen::RxResult::rejected) {
-        ctx_.health->count_warning();
-        if (rejected++ < 20) {
-          spdlog::warn("rejected malformed frame id 0x{:03x} dlc {}", f.can_id, f.can_dlc);
+      } else if (!update_bus_off(now)) {
+        ++bus_off_frames;  // nor does a controller off the bus
+      } else {
+        if (node.on_frame(f, now) == canopen::RxResult::rejected) {
+          ctx_.health->count_warning();
+          if (rejected++ < 20) {
+            spdlog::warn("rejected malformed frame id 0x{:03x} dlc {}", f.can_id, f.can_dlc);
+          }
         }
+        take_bus_off(now);
       }
     } else if (st != can::Status::timeout) {
       ++rx_errors;
       ctx_.health->count_error();
     }
     const int64_t t = monotonic_ns();
-    if (update_power(t)) {
+    if (!update_power(t)) {
+      (void)power.discard_tx();
+    } else if (update_bus_off(t)) {
       node.on_tick(t);
       drain();
     } else {
-      (void)power.discard_tx();
+      bus_off_dropped += node.tx().size();
+      node.tx().clear();
     }
   }
   heap::unwatch_this_thread();
@@ -197,6 +297,9 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   m.counter("syncs_while_powered_off", static_cast<double>(off_syncs));
   m.counter("frames_ignored_while_powered_off", static_cast<double>(off_frames));
   m.counter("frames_dropped_by_power_cut", static_cast<double>(power.dropped()));
+  m.counter("bus_offs", static_cast<double>(bus_offs));
+  m.counter("frames_ignored_while_bus_off", static_cast<double>(bus_off_frames));
+  m.counter("frames_dropped_by_bus_off", static_cast<double>(bus_off_dropped));
   return rc;
 }
 

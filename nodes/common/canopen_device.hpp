@@ -24,6 +24,21 @@
 /// Counted in the metrics: power_cuts, power_cycles, syncs_while_powered_off,
 /// frames_ignored_while_powered_off, frames_dropped_by_power_cut.
 ///
+/// Bus-off (the CAN fault `can_bus_off`, a test hook): a device whose EDS declares object
+/// 0x2FF0 (UNSIGNED32, rw, "CAN controller bus-off test hook [us]") goes bus-off when it is
+/// written N > 0 over SDO, as its CAN controller would after its transmit error counter passed
+/// 255: at once (the answer to that write is lost with anything else queued), nothing leaves
+/// the node and the node is given no frame (a bus-off controller takes no part in the bus),
+/// for N us of wall time; the minimum a real controller needs is 128 occurrences of 11
+/// recessive bits (1.408 ms at 1 Mbit/s), which the gateway enforces. The application goes on
+/// meanwhile: every SYNC still numbers a tick, runs the hooks and steps the model, enabled as
+/// the node's NMT state says (its last setpoints stay applied: the error behaviour of 0x1029 is
+/// not modelled, the node keeps its NMT state). On recovery the node resumes (heartbeat
+/// producer first) and sends EMCY 0x8140 "recovered from bus-off" (register 0x11: generic +
+/// communication), reset at the next SYNC; 0x2FF0 reads 0 again. The object is the
+/// testbed's, not a CiA object: a real device would be driven bus-off by error frames.
+/// Counted: bus_offs, frames_ignored_while_bus_off, frames_dropped_by_bus_off.
+///
 /// With a redundant bus (--can-redundant, scenario can.redundant) every heartbeat also goes out
 /// on it, so the gateway knows the device is reachable there (ECSS-E-ST-50-15C bus monitoring);
 /// the traffic stays on the nominal bus.
@@ -73,6 +88,10 @@ class CanopenDevice {
   uint64_t redundant_heartbeats_ = 0;
   std::unique_ptr<canopen::Node> node_;
   uint64_t tx_failures_ = 0;
+  uint32_t bus_off_request_us_ = 0;  // set by the 0x2FF0 write hook, taken by run()
 };
+
+/// Index of the device runtime's bus-off test hook (see CanopenDevice).
+inline constexpr uint16_t kBusOffTestHook = 0x2FF0;
 
 }  // namespace hil::node

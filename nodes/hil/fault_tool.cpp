@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -44,9 +45,19 @@ int run_fault_inject(const FaultInjectOptions& o) {
     dds::Reader<msg::FaultEvent> events(p);
     dds::Writer<msg::FaultCommand> commands(p);
     if (!commands.wait_matched(1, std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000)))) {
-      std::fprintf(stderr, "hil fault inject: nothing on DDS domain %u takes fault commands (no can-gateway "
+      std::fprintf(stderr, "hil fault inject: nothing on DDS domain %u takes fault commands (no bench "
                            "running there?)\n", o.domain);
       return 1;
+    }
+    // Each owner of fault kinds reads commands (the gateway, the sensors node, `hil run`) and
+    // discovery matches them one at a time; a command written before one of them is matched
+    // never reaches it (the topic is volatile). Write once no new reader has come for 300 ms.
+    const auto settle_limit = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    for (auto quiet = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+         std::chrono::steady_clock::now() < std::min(quiet, settle_limit);) {
+      const uint32_t seen = commands.matched();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (commands.matched() != seen) quiet = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
     }
     msg::FaultCommand c{};
     msg::set_text(c.name, name);

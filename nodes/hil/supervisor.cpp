@@ -196,7 +196,8 @@ pid_t Supervisor::start(const ChildSpec& spec) {
   }
   if (ec) fail(spec, "cannot open log file " + spec.log_file.string() + ": " + ec.message());
   Fd log_fd(above_stdio(
-      ::open(spec.log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOCTTY, 0644)));
+      ::open(spec.log_file.c_str(), O_WRONLY | O_CREAT | (spec.append_log ? O_APPEND : O_TRUNC) | O_CLOEXEC | O_NOCTTY,
+             0644)));
   if (log_fd.get() < 0) {
     fail(spec, "cannot open log file " + spec.log_file.string() + ": " + errno_text(errno));
   }
@@ -333,6 +334,18 @@ void Supervisor::signal_all(int sig) noexcept {
   for (const auto& st : children_) {
     if (st.state == ChildState::running) ::kill(st.pid, sig);
   }
+}
+
+std::optional<pid_t> Supervisor::pid_of(const std::string& name) const noexcept {
+  for (const auto& st : children_) {
+    if (st.state == ChildState::running && st.name == name) return st.pid;
+  }
+  return std::nullopt;
+}
+
+bool Supervisor::signal(const std::string& name, int sig) noexcept {
+  const auto pid = pid_of(name);
+  return pid && ::kill(*pid, sig) == 0;
 }
 
 std::vector<ChildStatus> Supervisor::stop_all(milliseconds grace) {

@@ -38,6 +38,8 @@ struct ChildSpec {
   std::vector<std::pair<std::string, std::string>> env;
   /// Receives the child's stdout and stderr; created or truncated, parent directories created.
   std::filesystem::path log_file;
+  /// Append to log_file instead of truncating it (a restarted node keeps its earlier life's log).
+  bool append_log = false;
 };
 
 enum class ChildState { running, exited, signaled };
@@ -89,6 +91,13 @@ class Supervisor {
 
   /// Sends `sig` to every running child. Errors (a child that just died) are ignored.
   void signal_all(int sig) noexcept;
+
+  /// The pid of the running (not yet reaped) child started under `name`, if any. A name may
+  /// have been started several times (restarts); at most one of them runs at a time.
+  [[nodiscard]] std::optional<pid_t> pid_of(const std::string& name) const noexcept;
+  /// Sends `sig` to the running child `name`; false if none runs under that name or kill(2)
+  /// failed. A child is never reaped behind the supervisor's back, so its pid is still its own.
+  bool signal(const std::string& name, int sig) noexcept;
 
   /// SIGTERM (and SIGCONT, for stopped children) to every running child; waits up to `grace`
   /// for them to end; SIGKILLs the rest and reaps them (bounded: gives up after a further 5 s,

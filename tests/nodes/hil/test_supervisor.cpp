@@ -312,4 +312,33 @@ TEST_F(SupervisorTest, TailLines) {
   EXPECT_EQ(std::count(many.begin(), many.end(), '\n'), 10000);
 }
 
+// What `hil run` does for process faults and restarts: signal a child by name (stop it, let it
+// go on, kill it), then start the name again appending to its log.
+TEST_F(SupervisorTest, SignalsByNameAndRestartsAppendingToTheLog) {
+  Supervisor sup;
+  ChildSpec spec = sh("node", "echo life; exec sleep 30");
+  const pid_t first = sup.start(spec);
+  ASSERT_TRUE(wait_for_text(spec.log_file, "life\n"));
+  EXPECT_EQ(sup.pid_of("node"), first);
+  EXPECT_FALSE(sup.pid_of("other").has_value());
+  EXPECT_FALSE(sup.signal("other", SIGKILL));
+  ASSERT_TRUE(sup.signal("node", SIGSTOP));
+  EXPECT_FALSE(sup.wait_any(100ms).has_value());  // a stopped child is not an ended one
+  ASSERT_TRUE(sup.signal("node", SIGCONT));
+  ASSERT_TRUE(sup.signal("node", SIGKILL));
+  const auto st = sup.wait_any(5s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->signal, SIGKILL);
+  EXPECT_FALSE(sup.pid_of("node").has_value());
+
+  spec.append_log = true;
+  const pid_t second = sup.start(spec);
+  EXPECT_NE(second, first);
+  EXPECT_EQ(sup.pid_of("node"), second);
+  EXPECT_TRUE(wait_for_text(spec.log_file, "life\nlife\n"));
+  ASSERT_EQ(sup.children().size(), 2u);
+  EXPECT_EQ(sup.children()[0].state, ChildState::signaled);
+  EXPECT_EQ(sup.children()[1].state, ChildState::running);
+}
+
 }  // namespace
