@@ -6,6 +6,10 @@
 ///     - {name: rw_x_dies, target: rw_x, kind: device_power_off, at_s: 20, params: {duration_ms: 3000}}
 ///     - {name: jet_stuck, target: jet_pos_x, kind: valve_stuck_open, at_s: 30, until_s: 40}
 ///
+/// Families (one file each: faults_device.cpp, faults_can.cpp, faults_sensor.cpp,
+/// faults_process.cpp, which list their kinds and parameters) and their owners: device and CAN
+/// faults the CAN gateway, sensor faults the sensors node, process faults `hil run`.
+/// The device family, below:
 /// A device fault is injected by the CAN gateway, as the device's NMT master, with SDO writes
 /// to the emulated device's fault-injection object (0x2203, and 0x2204 for backlash) at the
 /// exact control tick of `at_s` (before that tick's SYNC, so lockstep runs stay

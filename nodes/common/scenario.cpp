@@ -395,19 +395,39 @@ Scenario load_scenario(const std::filesystem::path& file) {
 
   std::set<std::string> names;
   for (const auto& e : root.at("nodes").elements()) {
-    e.check_keys({"name", "type", "params"});
+    e.check_keys({"name", "type", "params", "restart"});
     NodeEntry n;
     check_name(e.at("name"));
     n.name = e.get_string("name");
     if (!names.insert(n.name).second) throw e.at("name").error("duplicate node name '" + n.name + "'");
     n.type = parse_node_type(e.at("type"));
     parse_params(e, n, s.spacecraft, file);
+    if (auto r = e.find("restart")) {  // the launcher's restart policy (RestartPolicy)
+      r->check_keys({"policy", "max_restarts", "delay_s"});
+      const YamlReader policy = r->at("policy");
+      const std::string p = policy.as_string();
+      if (p == "on_failure") n.restart.policy = RestartPolicy::When::on_failure;
+      else if (p != "never") throw policy.error("unknown restart policy '" + p + "' (known: never, on_failure)");
+      if (n.type == NodeType::dynamics && n.restart.policy != RestartPolicy::When::never) {
+        throw policy.error("the dynamics node is the clock master: a restarted one would start sim time again at 0, "
+                           "so its restart policy can only be never");
+      }
+      if (auto m = r->find("max_restarts")) {
+        const int64_t v = m->as_int();
+        if (v < 1 || v > 100) throw m->error("max_restarts must be in [1, 100], got " + std::to_string(v));
+        n.restart.max_restarts = static_cast<int>(v);
+      }
+      if (auto d = r->find("delay_s")) {
+        n.restart.delay_s = d->as_double();
+        if (!(n.restart.delay_s >= 0.0 && n.restart.delay_s <= 60.0)) throw d->error("delay_s must be in [0, 60] s");
+      }
+    }
     if (n.type == NodeType::adcs) {
       if (!adcs_cfg) throw e.error("an adcs node needs the top-level 'adcs' section");
       adcs_cfg->check_keys({"law", "damping_gain_Nms_per_rad", "target_q_BN", "sequence",
                             "jet_gain_per_s", "stop_momentum_Nms", "feedforward",
                             "feedforward_model", "body_bandwidth_rad_s", "antenna_bandwidth_rad_s",
-                            "command"});
+                            "command", "underactuated_wheels", "fdir"});
       const YamlReader law = adcs_cfg->at("law");
       n.adcs.law = law.as_string();
       auto one_of = [](const YamlReader& v, std::initializer_list<const char*> known) {
@@ -419,7 +439,29 @@ Scenario load_scenario(const std::filesystem::path& file) {
         }
         throw v.error("unknown value '" + x + "' (known: " + list + ")");
       };
-      (void)one_of(law, {"two_wheel_damping", "zhang_hao", "gou_li"});
+      (void)one_of(law, {"two_wheel_damping", "zhang_hao", "gou_li", "fdir"});
+      if (n.adcs.law == "fdir") {
+        const YamlReader pair = adcs_cfg->at("underactuated_wheels");
+        const auto pair_names = pair.elements();
+        if (pair_names.size() != 2) throw pair.error("underactuated_wheels must name two wheels (the coplanar pair)");
+        for (std::size_t i = 0; i < 2; ++i) {
+          const std::string w = pair_names[i].as_string();
+          n.adcs.underactuated_wheels[i] = s.spacecraft.wheel_index(w);
+          if (n.adcs.underactuated_wheels[i] < 0) throw pair_names[i].error("no wheel named '" + w + "' in the spacecraft");
+        }
+        if (n.adcs.underactuated_wheels[0] == n.adcs.underactuated_wheels[1]) throw pair.error("the two wheels must differ");
+        if (auto f = adcs_cfg->find("fdir")) {
+          f->check_keys({"residual_threshold_Nm", "residual_persistence"});
+          if (auto v = f->find("residual_threshold_Nm")) n.adcs.fdir_residual_threshold_Nm = positive(*v);
+          if (auto v = f->find("residual_persistence")) {
+            const int64_t k = v->as_int();
+            if (k < 1 || k > 1000) throw v->error("residual_persistence must be in [1, 1000]");
+            n.adcs.fdir_residual_persistence = static_cast<int>(k);
+          }
+        }
+      } else if (adcs_cfg->has("underactuated_wheels") || adcs_cfg->has("fdir")) {
+        throw adcs_cfg->error("underactuated_wheels and fdir apply to law fdir only");
+      }
       if (n.adcs.law != "gou_li") {
         const YamlReader gain = adcs_cfg->at("damping_gain_Nms_per_rad");
         n.adcs.damping_gain = gain.as_doubles(nw);

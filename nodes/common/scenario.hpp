@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -83,8 +84,14 @@ struct SlewConfig {
 };
 
 struct AdcsParams {
-  /// two_wheel_damping (eq. 16 alone) | zhang_hao (seed 001 mode logic) | gou_li (seed 000)
+  /// two_wheel_damping (eq. 16 alone) | zhang_hao (seed 001 mode logic) | gou_li (seed 000) |
+  /// fdir (eq. 16 on every available wheel; reconfigures to seed 001's underactuated mode on
+  /// `underactuated_wheels` when only those two are left, safe mode when less)
   std::string law = "two_wheel_damping";
+  /// fdir: the coplanar pair the underactuated mode runs on, as wheel indices (names in the file)
+  std::array<int, 2> underactuated_wheels{-1, -1};
+  double fdir_residual_threshold_Nm = 0.01;  ///< fdir: wheel residual symptom level (wheel_fdir.hpp)
+  int fdir_residual_persistence = 3;         ///< fdir: consecutive symptoms before isolating
   std::vector<double> damping_gain;  ///< [N m s/rad] d_i of eq. (16), one per wheel, > 0
   /// zhang_hao: underactuated (damp -> align -> fire [-> maneuver if a target]) | six_jet
   /// (direct 6-jet damping) | maneuver (two-rotation maneuver to the target)
@@ -146,9 +153,22 @@ struct GimbalDriverParams {
   std::filesystem::path profile_file;
 };
 
+/// What the launcher does when a node's process dies during the run (a node entry's
+/// `restart: {policy: never | on_failure, max_restarts: 3, delay_s: 0.5}`). on_failure: a node
+/// killed by a signal or exiting non-zero is started again with the same arguments, `delay_s`
+/// of wall time after it died, at most `max_restarts` times; never (the default): its death
+/// fails the run. The dynamics node (the clock master) only takes never.
+struct RestartPolicy {
+  enum class When { never, on_failure };
+  When policy = When::never;
+  int max_restarts = 3;  ///< 1..100
+  double delay_s = 0.5;  ///< [s] wall time, [0, 60]
+};
+
 struct NodeEntry {
   std::string name;  ///< unique instance name: [a-z0-9_-], at most 31 characters
   NodeType type = NodeType::dynamics;
+  RestartPolicy restart;
   SensorsParams sensors;
   AdcsParams adcs;
   GatewayParams gateway;

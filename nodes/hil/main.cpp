@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "nodes/hil/bench.hpp"
+#include "nodes/hil/fault_report.hpp"
 #include "nodes/hil/fault_tool.hpp"
 #include "nodes/common/faults.hpp"
 #include "nodes/hil/can_tool.hpp"
@@ -115,10 +116,14 @@ int main(int argc, char** argv) {
   std::string kinds;
   for (const auto& k : hil::config::fault_kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
   auto* cmd_inject = cmd_fault->add_subcommand(
-      "inject", "Inject a fault now, over DDS: the CAN gateway that owns TARGET checks it as it would a "
+      "inject", "Inject a fault now, over DDS: the kind's owner (the CAN gateway for device and CAN faults, "
+                "the sensors node for sensor faults, `hil run` for process faults) checks it as it would a "
                 "scenario's fault and injects it at the next tick, or rejects it with the reason and does "
                 "nothing. Exit 0 injected, 1 rejected or no answer, 2 bad input.");
-  cmd_inject->add_option("target", inject.target, "Device as the scenario names it (wheel, thruster or joint)")->required();
+  cmd_inject->add_option("target", inject.target,
+                         "What to break, as the scenario names it: a wheel, thruster or joint, 'bus', 'gyro' or "
+                         "'star_tracker', or a node name")
+      ->required();
   cmd_inject->add_option("kind", inject.kind, "Fault kind: " + kinds)->required();
   cmd_inject->add_option("--param", inject.params, "KEY=VALUE parameter of the kind (repeat), e.g. factor=5");
   cmd_inject->add_option("--for", inject.for_s, "Clear it after this many sim seconds (0: it stays)")
@@ -134,6 +139,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();
 
+  hil::launcher::FaultReportOptions report;
+  auto* cmd_report = cmd_fault->add_subcommand(
+      "report", "The fault table of a finished run: fault, injected at, detected at, latency, detected by, the "
+                "flight software's reaction, outcome. Exit 0 printed, 2 no or bad summary.");
+  cmd_report->add_option("run_dir", report.run_dir, "A `hil run` out dir, or its summary.json")->required();
+  cmd_report->add_flag("--markdown", report.markdown, "Print a Markdown table");
+  cmd_fault->alias("faults");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -148,6 +161,7 @@ int main(int argc, char** argv) {
   if (*cmd_run) return hil::launcher::run_scenario(run);
   if (*cmd_bench) return hil::launcher::run_bench(bench);
   if (*cmd_inject) return hil::launcher::run_fault_inject(inject);
+  if (*cmd_report) return hil::launcher::run_fault_report(report);
   if (*cmd_sdo) {
     sdo.write = sdo_op == "write";
     if (*value_opt) sdo.value = sdo_value;

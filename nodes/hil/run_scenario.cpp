@@ -3,8 +3,10 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <map>
@@ -25,6 +27,8 @@ namespace hil::launcher {
 namespace {
 
 std::atomic<int> g_interrupt{0};
+/// The launcher's name in the FaultEvents it publishes (process faults, restarts).
+constexpr const char* kLauncherNode = "hil run";
 void on_interrupt(int sig) { g_interrupt.store(sig); }
 
 std::string utc_stamp() {
@@ -288,17 +292,50 @@ int run_scenario(const RunOptions& opts) {
   } catch (const std::exception& e) {
     spdlog::warn("no progress display and no fault table: {}", e.what());
   }
+  std::vector<double> fault_wall_s;  // when the launcher received each event [s since start]
+  const auto wall_start = std::chrono::steady_clock::now();
   auto take_faults = [&] {
     if (!fault_reader) return;
     msg::FaultEvent e{};
-    while (fault_reader->take(e)) fault_log.push_back(e);
+    while (fault_reader->take(e)) {
+      fault_log.push_back(e);
+      fault_wall_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+    }
   };
+  // Process faults (nodes/common/faults_process.cpp) are the launcher's own: it kills or stops a
+  // node at the first SimClock sample at or after at_s, answers the live FaultCommands of those
+  // kinds, and restarts nodes that die as their restart policy says. Each step is a FaultEvent
+  // from "hil run" (its own reader above receives them too, into the fault table).
+  std::unique_ptr<dds::Writer<msg::FaultEvent>> event_writer;
+  std::unique_ptr<dds::Reader<msg::FaultCommand>> command_reader;
+  std::unique_ptr<dds::WaitSet> clock_ws;
+  if (participant) {
+    try {
+      event_writer = std::make_unique<dds::Writer<msg::FaultEvent>>(*participant);
+      command_reader = std::make_unique<dds::Reader<msg::FaultCommand>>(*participant);
+      clock_ws = std::make_unique<dds::WaitSet>(*participant);
+      clock_ws->attach(*clock);
+    } catch (const std::exception& e) {
+      spdlog::warn("no process faults and no restart events: {}", e.what());
+      event_writer.reset();
+      command_reader.reset();
+      clock_ws.reset();
+    }
+  }
+  const bool has_process_faults = std::any_of(sc.faults.begin(), sc.faults.end(), [](const config::FaultSpec& f) {
+    return f.owner == config::FaultOwner::launcher;
+  });
+  if (has_process_faults && !clock_ws) {
+    std::fprintf(stderr, "hil run: the scenario's process faults need the SimClock topic, and DDS is unavailable\n");
+    return kExitBadInput;
+  }
 
   // 2. Start. Infrastructure (the userspace CAN bus) has its own supervisor so that it is
   // stopped after the nodes that use it, never before.
   Supervisor infra;
   Supervisor sup;
   std::map<std::string, std::string> types;
+  std::map<std::string, ChildSpec> child_specs;  // how each node was started: a restart repeats it
   std::string failure;
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t alive_max = 0;
@@ -352,7 +389,8 @@ int run_scenario(const RunOptions& opts) {
     }
     for (const auto& l : launches) {
       if (!failure.empty()) break;
-      sup.start({l.name, l.exe, l.args, {}, out / "logs" / (l.name + ".log")});
+      child_specs[l.name] = {l.name, l.exe, l.args, {}, out / "logs" / (l.name + ".log")};
+      sup.start(child_specs[l.name]);
       types[l.name] = l.type;
     }
   } catch (const std::exception& e) {
@@ -365,13 +403,190 @@ int run_scenario(const RunOptions& opts) {
   msg::SimClock latest{};
   bool completed = false;
   int interrupted = 0;
+
+  // Process faults and restarts.
+  using SteadyClock = std::chrono::steady_clock;
+  struct ProcessFault {
+    config::FaultSpec spec;
+    bool live = false;  // a FaultCommand's, injected when it came
+    int state = 0;      // 0 pending, 1 stopped (a hang, until resume_at), 2 done
+    SteadyClock::time_point resume_at{};
+  };
+  std::vector<ProcessFault> process_faults;
+  for (const auto& f : sc.faults) {
+    if (f.owner == config::FaultOwner::launcher) process_faults.push_back({f});
+  }
+  struct Life {  // a node's restarts
+    int restarts = 0;
+    std::optional<SteadyClock::time_point> restart_at;  // a restart is due then
+    SteadyClock::time_point died{};
+    std::string death;      // how its last life ended
+    std::string killed_by;  // the process_kill fault that ended it, if one did
+    nlohmann::json history = nlohmann::json::array();
+  };
+  std::map<std::string, Life> lives;
+  int node_restarts = 0;
+  bool clock_seen = false;
+  const char* nl = opts.progress && tty ? "\n" : "";  // off the progress line
+  auto sim_s = [&] { return static_cast<double>(latest.t_ns) * 1e-9; };
+  auto launcher_event = [&](msg::FaultEventKind what, const std::string& fault, const std::string& target,
+                            const std::string& kind, const std::string& message) {
+    if (!event_writer) return;
+    if (!event_writer->write(msg::make_fault_event(what, latest.t_ns, latest.tick, kLauncherNode, fault, target, kind, message))) spdlog::warn("fault event {} {} not published", kind, target);
+    take_faults();  // delivered to our own reader at once: its wall time is the event's
+  };
+  auto inject = [&](ProcessFault& pf) {
+    const auto& f = pf.spec;
+    pf.state = 2;
+    const auto pid = sup.pid_of(f.target);
+    if (!pid || lives[f.target].restart_at) {
+      launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind,
+                     "node " + f.target + " is not running" + (lives[f.target].restart_at ? " (its restart is due)" : ""));
+      return;
+    }
+    const bool kill = f.kind == "process_kill";
+    if (!sup.signal(f.target, kill ? SIGKILL : SIGSTOP)) {
+      launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind, "kill(2) failed: " + std::string(std::strerror(errno)));
+      return;
+    }
+    if (kill) {
+      lives[f.target].killed_by = f.name;
+    } else {
+      pf.state = 1;
+      pf.resume_at = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                              std::chrono::duration<double>(f.num.at("duration_s")));
+    }
+    std::fprintf(stderr, "%shil run: fault %s at t = %.2f s: %s (pid %d)\n", nl, f.name.c_str(), sim_s(),
+                 f.describe.c_str(), static_cast<int>(*pid));
+    launcher_event(msg::FaultEventKind::injected, f.name, f.target, f.kind, f.describe);
+  };
+  // A node died: the detection, then a restart if its policy covers it (true) or the run's end.
+  auto restart_scheduled = [&](const ChildStatus& st) {
+    auto& life = lives[st.name];
+    const config::NodeEntry* entry = sc.node(st.name);
+    const bool failed = !(st.state == ChildState::exited && st.exit_code == 0);
+    launcher_event(msg::FaultEventKind::detected, "", st.name, "process_died",
+                   "node " + st.name + " " + st.describe() + (life.killed_by.empty() ? "" : " (fault " + life.killed_by + ")"));
+    life.killed_by.clear();
+    if (entry == nullptr || !failed || entry->restart.policy != config::RestartPolicy::When::on_failure) return false;
+    if (life.restarts >= entry->restart.max_restarts) {
+      std::fprintf(stderr, "%shil run: node %s %s: no restart left (max_restarts %d)\n", nl, st.name.c_str(),
+                   st.describe().c_str(), entry->restart.max_restarts);
+      return false;
+    }
+    life.died = SteadyClock::now();
+    life.death = st.describe();
+    life.restart_at = life.died + std::chrono::duration_cast<SteadyClock::duration>(
+                                      std::chrono::duration<double>(entry->restart.delay_s));
+    std::fprintf(stderr, "%shil run: node %s %s at t = %.2f s: restarting it in %.1f s (restart %d of %d)\n", nl,
+                 st.name.c_str(), st.describe().c_str(), sim_s(), entry->restart.delay_s, life.restarts + 1,
+                 entry->restart.max_restarts);
+    return true;
+  };
+  auto restart_due = [&] {
+    for (auto& [name, life] : lives) {
+      if (!life.restart_at || SteadyClock::now() < *life.restart_at) continue;
+      life.restart_at.reset();
+      ChildSpec spec = child_specs.at(name);
+      spec.append_log = true;  // one log per node, every life in it
+      // The node may want to know it joins a run in progress (the n-th restart).
+      spec.env.emplace_back("HIL_RESTART", std::to_string(life.restarts + 1));
+      std::ofstream(spec.log_file, std::ios::app) << "--- hil run: node " << name << " " << life.death
+                                                  << "; started again (restart " << life.restarts + 1 << ") ---\n";
+      pid_t pid = -1;
+      try {
+        pid = sup.start(spec);
+      } catch (const std::exception& e) {
+        failure = std::string("restarting: ") + e.what();
+        return;
+      }
+      ++life.restarts;
+      ++node_restarts;
+      const double down_s = std::chrono::duration<double>(SteadyClock::now() - life.died).count();
+      life.history.push_back({{"t_s", sim_s()}, {"died", life.death}, {"down_wall_s", down_s}, {"pid", pid}});
+      launcher_event(msg::FaultEventKind::detected, "", name, "process_restarted",
+                     fmt::format("{} started again (restart {}, pid {}) {:.0f} ms after: {}", name, life.restarts,
+                                 pid, down_s * 1e3, life.death));
+    }
+  };
+  // Live commands of the launcher's kinds (`hil fault inject NODE process_kill`), injected now.
+  auto take_commands = [&] {
+    if (!command_reader) return;
+    msg::FaultCommand c{};
+    while (command_reader->take(c)) {
+      const std::string name = c.name.data(), target = c.target.data(), kind = c.kind.data();
+      const auto owner = config::fault_owner(kind);
+      // Another owner's kind is theirs; an unknown one is the gateway's to refuse, or ours without one.
+      if (owner ? *owner != config::FaultOwner::launcher : !sc.nodes_of(config::NodeType::can_gateway).empty()) continue;
+      std::string why;
+      for (const auto& f : sc.faults) {
+        if (f.name == name) why = "fault name '" + name + "' already used in this run";
+      }
+      for (const auto& pf : process_faults) {
+        if (pf.spec.name == name) why = "fault name '" + name + "' already used in this run";
+      }
+      if (why.empty()) {
+        try {
+          auto spec = config::parse_fault_command(sc, name, target, kind, c.params.data(), sim_s(), c.for_s);
+          spdlog::info("fault command {} from {}: {} {}", name, c.sender.data(), kind, target);
+          process_faults.push_back({std::move(spec), true});
+          inject(process_faults.back());
+        } catch (const config::ConfigError& e) {
+          why = e.what();
+        }
+      }
+      if (!why.empty()) {
+        std::fprintf(stderr, "%shil run: fault command %s from %s rejected: %s\n", nl, name.c_str(), c.sender.data(),
+                     why.c_str());
+        launcher_event(msg::FaultEventKind::rejected, name, target, kind, why);
+      }
+    }
+  };
+  // Hangs that are over get SIGCONT.
+  auto resume_due = [&] {
+    for (auto& pf : process_faults) {
+      if (pf.state != 1 || SteadyClock::now() < pf.resume_at) continue;
+      pf.state = 2;
+      const auto& f = pf.spec;
+      const bool ok = sup.signal(f.target, SIGCONT);
+      std::fprintf(stderr, "%shil run: fault %s cleared at t = %.2f s: SIGCONT to %s\n", nl, f.name.c_str(), sim_s(),
+                   f.target.c_str());
+      launcher_event(msg::FaultEventKind::cleared, f.name, f.target, f.kind,
+                     ok ? fmt::format("SIGCONT after {:g} s", f.num.at("duration_s"))
+                        : std::string("the node is no longer running"));
+    }
+  };
+
   while (failure.empty()) {
     alive_max = std::max(alive_max, sup.running() + infra.running());
     if (auto st = infra.wait_any(std::chrono::milliseconds(0))) {
       failure = "node '" + st->name + "' " + st->describe() + " during the run";
       break;
     }
-    if (auto st = sup.wait_any(std::chrono::milliseconds(100))) {
+    // Sleep until a node ends, at most 100 ms; less when a hang ends or a restart is due, and
+    // from one SimClock sample to the next while a process fault waits for its time.
+    auto wait = std::chrono::milliseconds(100);
+    auto sooner = [&](SteadyClock::time_point t) {
+      wait = std::min(wait, std::max(std::chrono::milliseconds(0),
+                                     std::chrono::ceil<std::chrono::milliseconds>(t - SteadyClock::now())));
+    };
+    bool fault_pending = false;
+    for (const auto& pf : process_faults) {
+      if (pf.state == 1) sooner(pf.resume_at);
+      fault_pending |= pf.state == 0;
+    }
+    for (const auto& [name, life] : lives) {
+      if (life.restart_at) sooner(*life.restart_at);
+    }
+    if (fault_pending && clock_ws) {
+      (void)clock_ws->wait(std::min(wait, std::chrono::milliseconds(5)));
+      wait = std::chrono::milliseconds(0);
+    }
+    std::optional<ChildStatus> ended = sup.wait_any(wait);
+    if (ended && ended->name != "dynamics" && types[ended->name] != "dynamics" && restart_scheduled(*ended)) {
+      ended.reset();
+    }
+    if (auto st = ended) {
       if (st->name == "dynamics" || types[st->name] == "dynamics") {
         if (st->state == ChildState::exited && st->exit_code == 0) {
           completed = true;
@@ -398,8 +613,18 @@ int run_scenario(const RunOptions& opts) {
     }
     if (clock) {
       msg::SimClock c{};
-      while (clock->take(c)) latest = c;
+      while (clock->take(c)) {
+        latest = c;
+        clock_seen = true;
+      }
     }
+    for (auto& pf : process_faults) {
+      if (pf.state == 0 && clock_seen && latest.tick >= pf.spec.at_tick) inject(pf);
+    }
+    resume_due();
+    restart_due();
+    if (!failure.empty()) break;
+    take_commands();
     take_faults();
     if (opts.progress && std::chrono::steady_clock::now() - last_print > std::chrono::seconds(1)) {
       last_print = std::chrono::steady_clock::now();
@@ -431,7 +656,12 @@ int run_scenario(const RunOptions& opts) {
   // Every node's timed paths (loops, DDS and CAN hops, end to end): p50/p99/p99.9/max/count.
   nlohmann::json timing = nlohmann::json::object();
   for (const auto& st : finals) {
+    // A restarted node's earlier lives (deaths its restart policy covered) are its "restarts";
+    // its last life is its status.
+    const auto later = static_cast<std::ptrdiff_t>(&st - finals.data()) + 1;
+    if (std::any_of(finals.begin() + later, finals.end(), [&](const ChildStatus& o) { return o.name == st.name; })) continue;
     nlohmann::json n{{"name", st.name}, {"type", types[st.name]}, {"pid", st.pid}};
+    if (lives.count(st.name) != 0 && !lives[st.name].history.empty()) n["restarts"] = lives[st.name].history;
     if (st.state == ChildState::exited) {
       n["exit_code"] = st.exit_code;
     } else {
@@ -469,28 +699,55 @@ int run_scenario(const RunOptions& opts) {
   nlohmann::json fault_events = nlohmann::json::array();
   {
     auto text = [](const auto& a) { return std::string(a.data()); };
-    static const char* kWhat[] = {"injected", "cleared", "detected", "rejected"};
+    static const char* kWhat[] = {"injected", "cleared", "detected", "rejected", "reaction"};
     std::vector<bool> explained(fault_log.size(), false);
     double latency_max = 0.0;
     int injected = 0, detected = 0;
+    // The events as a CSV too, for the fault-timeline plot (scripts/plot-run).
+    if (!fault_log.empty()) {
+      std::ofstream csv(out / "fault_events.csv");
+      csv << "t_s,what,target,kind,label\n";
+      for (const auto& e : fault_log) {
+        // The label: "target kind", or for a mode change the mode it went to.
+        std::string label = text(e.target) + " " + text(e.kind);
+        const std::string m = text(e.message);
+        if (text(e.kind) == "mode" && m.find("-> ") != std::string::npos) {
+          label = m.substr(m.find("-> ") + 3);
+          label = label.substr(0, label.find(' '));
+        }
+        for (char& c : label) c = c == ',' ? ' ' : c;
+        csv << fmt::format("{:.3f},{},{},{},{}\n", static_cast<double>(e.t_ns) * 1e-9,
+                           kWhat[std::min(static_cast<int>(e.what), 4)], text(e.target), text(e.kind), label);
+      }
+    }
     for (const auto& e : fault_log) {
       fault_events.push_back({{"t_s", static_cast<double>(e.t_ns) * 1e-9}, {"tick", e.tick},
-                              {"what", kWhat[static_cast<int>(e.what) & 3]}, {"node", text(e.node)},
+                              {"what", kWhat[std::min(static_cast<int>(e.what), 4)]}, {"node", text(e.node)},
                               {"fault", text(e.fault)}, {"target", text(e.target)}, {"kind", text(e.kind)},
                               {"message", text(e.message)}});
+      // When the launcher had it, in wall time: how long a recovery took when sim time stood still.
+      const auto i = static_cast<std::size_t>(&e - fault_log.data());
+      if (i < fault_wall_s.size()) fault_events.back()["received_wall_s"] = fault_wall_s[i];
     }
     // The scenario's faults, then the live ones (`hil fault inject`) in the order they came.
     struct Planned {
       std::string name, kind, target, device;
       std::optional<double> at_s;
+      std::string node;  // process faults: the node, which the launcher's own detections name
     };
     std::vector<Planned> planned;
-    for (const auto& f : sc.faults) planned.push_back({f.name, f.kind, f.target, f.device, f.at_s});
+    auto node_of = [](const config::FaultSpec& f) {
+      return f.owner == config::FaultOwner::launcher ? f.target : std::string();
+    };
+    for (const auto& f : sc.faults) planned.push_back({f.name, f.kind, f.target, f.device, f.at_s, node_of(f)});
+    for (const auto& pf : process_faults) {
+      if (pf.live) planned.push_back({pf.spec.name, pf.spec.kind, pf.spec.target, pf.spec.device, std::nullopt, pf.spec.target});
+    }
     for (const auto& e : fault_log) {
       if (e.what != msg::FaultEventKind::injected && e.what != msg::FaultEventKind::rejected) continue;
       const std::string n = text(e.fault);
       if (n.empty() || std::any_of(planned.begin(), planned.end(), [&](const Planned& p) { return p.name == n; })) continue;
-      planned.push_back({n, text(e.kind), text(e.target), text(e.target), std::nullopt});
+      planned.push_back({n, text(e.kind), text(e.target), text(e.target), std::nullopt, {}});
     }
     for (const auto& f : planned) {
       nlohmann::json row{{"fault", f.name}, {"kind", f.kind}, {"target", f.target}, {"device", f.device},
@@ -506,36 +763,82 @@ int run_scenario(const RunOptions& opts) {
         ++injected;
         row["injected_at_s"] = static_cast<double>(inj->t_ns) * 1e-9;
         std::vector<std::string> detectors;
+        // The first detection by the stack; the launcher's own (a process it saw die) only when
+        // no node of the stack noticed anything.
+        const auto inj_i = static_cast<std::size_t>(inj - fault_log.data());
+        auto first_detection = [&](std::size_t i) {
+          const auto& e = fault_log[i];
+          row["detected_at_s"] = static_cast<double>(e.t_ns) * 1e-9;
+          row["detection_latency_s"] = static_cast<double>(e.t_ns - inj->t_ns) * 1e-9;
+          // In lockstep a silent node stops sim time: wall time is then the telling latency.
+          if (i < fault_wall_s.size() && inj_i < fault_wall_s.size()) {
+            row["detection_latency_wall_s"] = fault_wall_s[i] - fault_wall_s[inj_i];
+          }
+          row["detected_by"] = text(e.node) + ": " + text(e.kind);
+          row["detection"] = text(e.message);
+          latency_max = std::max(latency_max, static_cast<double>(e.t_ns - inj->t_ns) * 1e-9);
+        };
+        std::optional<std::size_t> own;
         for (std::size_t i = 0; i < fault_log.size(); ++i) {
           const auto& e = fault_log[i];
-          if (e.what != msg::FaultEventKind::detected || text(e.target) != f.device || e.t_ns < inj->t_ns) continue;
+          const bool on_it = text(e.target) == f.device || (!f.node.empty() && text(e.target) == f.node);
+          if (e.what != msg::FaultEventKind::detected || !on_it || e.t_ns < inj->t_ns) continue;
           explained[i] = true;
-          if (!row.contains("detected_at_s")) {
-            row["detected_at_s"] = static_cast<double>(e.t_ns) * 1e-9;
-            row["detection_latency_s"] = static_cast<double>(e.t_ns - inj->t_ns) * 1e-9;
-            row["detected_by"] = text(e.node) + ": " + text(e.kind);
-            row["detection"] = text(e.message);
-            latency_max = std::max(latency_max, static_cast<double>(e.t_ns - inj->t_ns) * 1e-9);
+          if (text(e.node) == kLauncherNode) {
+            if (!own) own = i;
+          } else if (!row.contains("detected_at_s")) {
+            first_detection(i);
           }
           detectors.push_back(text(e.kind));
         }
+        if (own && !row.contains("detected_at_s")) first_detection(*own);
         row["detections"] = detectors;
+        // The flight software's reaction: its first one on the same device after the detection
+        // (isolating it), then any mode change that followed.
+        if (row.contains("detected_at_s")) {
+          const auto t_det = static_cast<int64_t>(row["detected_at_s"].get<double>() * 1e9 + 0.5);
+          std::string reaction;
+          int64_t t_react = -1;
+          for (const auto& e : fault_log) {
+            if (e.what != msg::FaultEventKind::reaction || e.t_ns < t_det) continue;
+            if (t_react < 0 && text(e.target) == f.device) {
+              t_react = e.t_ns;
+              reaction = text(e.message);
+              row["reaction_at_s"] = static_cast<double>(e.t_ns) * 1e-9;
+            } else if (t_react >= 0 && text(e.kind) == "mode" && e.t_ns - t_react <= 1'000'000'000) {
+              reaction += "; " + text(e.message);  // the mode change it caused (within 1 s)
+              break;
+            }
+          }
+          if (!reaction.empty()) row["reaction"] = reaction;
+        }
         if (row.contains("detected_at_s")) ++detected;
       }
       row["outcome"] = row.contains("rejected") ? "rejected" : !inj ? "not injected"
                        : row.contains("detected_at_s") ? "detected" : "not detected";
       fault_table.push_back(row);
     }
-    int unexpected = 0;
+    // A detection stamped at the run's last tick or later comes from the stack going down (the
+    // nodes stop one by one after the clock master's end: a device stopped before the gateway
+    // looks silent): listed, but not a false alarm.
+    int unexpected = 0, at_shutdown = 0;
+    const auto end_ns = static_cast<int64_t>(sc.duration_s * 1e9) - sc.time.control_period_ns / 2;
     for (std::size_t i = 0; i < fault_log.size(); ++i) {
-      if (fault_log[i].what == msg::FaultEventKind::detected && !explained[i]) ++unexpected;
+      if (fault_log[i].what != msg::FaultEventKind::detected || explained[i]) continue;
+      if (fault_log[i].t_ns >= end_ns) {
+        ++at_shutdown;
+      } else {
+        ++unexpected;
+      }
     }
+    metrics["fault_detections_at_shutdown"] = at_shutdown;
     metrics["faults_injected"] = injected;
     metrics["faults_detected"] = detected;
     metrics["fault_detection_latency_max_s"] = latency_max;
     metrics["fault_detections_unexpected"] = unexpected;
   }
   metrics["nodes_alive_max"] = alive_max;
+  metrics["node_restarts"] = node_restarts;
   metrics["nodes_failed"] = bad_exits;
   metrics["wall_time_s"] = wall_s;
   // The nodes' peak resident memory summed (an upper bound of the stack's: peaks need not
@@ -618,6 +921,13 @@ int run_scenario(const RunOptions& opts) {
                   r["kind"].get<std::string>().c_str(), r["target"].get<std::string>().c_str(), num("injected_at_s").c_str(),
                   num("detected_at_s").c_str(), num("detection_latency_s").c_str(),
                   r.value("detected_by", r["outcome"].get<std::string>()).c_str());
+      if (r.contains("reaction")) {
+        std::printf("      reaction at %s s: %s\n", num("reaction_at_s").c_str(), r["reaction"].get<std::string>().c_str());
+      }
+      if (r.contains("detection_latency_wall_s") && r["kind"].get<std::string>().rfind("process_", 0) == 0) {
+        std::printf("      detected %.3f s of wall time after the injection (%s)\n",
+                    r["detection_latency_wall_s"].get<double>(), r.value("detected_by", std::string()).c_str());
+      }
     }
   }
   // Where the time went, per node and path (summary.json "timing" has p99.9 and the kinds).

@@ -568,7 +568,9 @@ TEST(HilFault, InjectsLiveAndRefusesBadCommands) {
   EXPECT_EQ(rows["too-much"]["outcome"], "rejected");
   EXPECT_EQ(s["metrics"]["faults_injected"].get<double>(), 1);
   for (const auto& n : s["nodes"]) {
-    if (n["name"] == "can-gateway") EXPECT_EQ(n["counters"]["fault_commands_rejected"].get<double>(), 3) << n.dump();
+    if (n["name"] == "can-gateway") {
+      EXPECT_EQ(n["counters"]["fault_commands_rejected"].get<double>(), 3) << n.dump();
+    }
   }
 }
 
@@ -691,4 +693,70 @@ TEST(HilBench, OneRunWritesEveryFigureWithItsSource) {
     }
     EXPECT_TRUE(row) << dat << ":\n" << data;
   }
+}
+
+// Process faults, live: `hil fault inject rw-x process_kill` during a real-time run whose rw-x has
+// a restart policy. `hil run` kills the driver, sees it die, starts it again; the gateway sees the
+// device boot, configures and starts it, and the run passes with every node's last life exiting
+// 0. A command for a node the scenario does not have is refused with the reason.
+TEST(HilFault, KilledDriverIsRestartedAndTheRunPasses) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  const std::string domain = std::to_string(domain_for(17));
+  std::string text = slurp(kRealtime);
+  text.replace(text.find("duration_s: 30"), 14, "duration_s: 100");  // 10 s wall at 10x
+  text.replace(text.find("../../../config"), 15, std::string(HIL_SOURCE_DIR) + "/config");
+  const std::string rw_x = "{name: rw-x, type: rw-driver, params: {wheel: rw_x, node_id: 0x11}}";
+  ASSERT_NE(text.find(rw_x), std::string::npos);
+  text.replace(text.find(rw_x), rw_x.size(),
+               "{name: rw-x, type: rw-driver, params: {wheel: rw_x, node_id: 0x11}, "
+               "restart: {policy: on_failure, max_restarts: 1, delay_s: 0.2}}");
+  const auto file = dir.path() / "kill.yaml";
+  std::ofstream(file) << text;
+  auto run = spawn_hil({"run", file.string(), "--out", out.string(), "--domain", domain, "--no-plots", "--no-progress"},
+                       dir.path() / "hil.txt");
+  ASSERT_TRUE(wait_gateway_active(out, std::chrono::seconds(30))) << slurp(dir.path() / "hil.txt");
+  const pid_t first = find_node(out, "rw-x");
+  ASSERT_GT(first, 0);
+  auto r = run_tool(dir, {"fault", "inject", "rw-x", "process_kill", "--name", "kill-rw-x", "--domain", domain});
+  EXPECT_EQ(r.rc, 0) << r.text;
+  EXPECT_NE(r.text.find("fault kill-rw-x injected by hil run"), std::string::npos) << r.text;
+  r = run_tool(dir, {"fault", "inject", "rw-q", "process_kill", "--name", "nowhere", "--domain", domain});
+  EXPECT_EQ(r.rc, 1) << r.text;
+  EXPECT_NE(r.text.find("nowhere rejected by hil run: key 'target': no node 'rw-q' (nodes: dynamics, "
+                        "sensors, adcs, can-gateway, rw-x, rw-y)"),
+            std::string::npos) << r.text;
+
+  const int rc = wait_exit(run.pid, std::chrono::seconds(120));
+  ASSERT_EQ(rc, 0) << slurp(dir.path() / "hil.txt");
+  const json s = read_summary(out);
+  EXPECT_TRUE(s["passed"].get<bool>());
+  EXPECT_EQ(s["metrics"]["node_restarts"].get<double>(), 1);
+  EXPECT_EQ(s["metrics"]["nodes_failed"].get<double>(), 0);
+  int rw_x_rows = 0;
+  for (const auto& n : s["nodes"]) {
+    if (n["name"] != "rw-x") continue;
+    ++rw_x_rows;
+    EXPECT_EQ(n["exit_code"], 0) << n.dump();
+    EXPECT_NE(n["pid"].get<pid_t>(), first) << "the row is the restarted life";
+    ASSERT_TRUE(n.contains("restarts")) << n.dump();
+    ASSERT_EQ(n["restarts"].size(), 1u);
+    EXPECT_EQ(n["restarts"][0]["died"], "killed by signal 9 (SIGKILL)");
+  }
+  EXPECT_EQ(rw_x_rows, 1);
+  std::map<std::string, json> rows;
+  for (const auto& row : s["faults"]) rows[row["fault"].get<std::string>()] = row;
+  ASSERT_TRUE(rows.count("kill-rw-x")) << s["faults"].dump(2);
+  const auto& kill = rows["kill-rw-x"];
+  EXPECT_EQ(kill["planned_at_s"], "live");
+  EXPECT_EQ(kill["device"], "rw_x");
+  EXPECT_EQ(kill["outcome"], "detected") << kill.dump();
+  std::set<std::string> seen;
+  for (const auto& d : kill["detections"]) seen.insert(d.get<std::string>());
+  // The launcher saw it die and start again; the gateway saw the device go silent and boot.
+  for (const char* k : {"process_died", "process_restarted", "telemetry_lost", "device_rebooted", "device_restarted"}) {
+    EXPECT_TRUE(seen.count(k)) << k << " missing: " << kill.dump();
+  }
+  ASSERT_TRUE(rows.count("nowhere"));
+  EXPECT_EQ(rows["nowhere"]["outcome"], "rejected");
 }

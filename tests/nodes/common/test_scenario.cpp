@@ -2,6 +2,7 @@
 // ConfigError naming the file, the line and the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 #include <fstream>
 #include <regex>
@@ -283,3 +284,250 @@ TEST(ScenarioErrors, GouLiCommandRejectsBadSlews) {
   bad("shape: without_cruise}", "shape: square}", "unknown value 'square'");
   bad("feedforward: full", "feedforward: maybe", "unknown value 'maybe'");
 }
+
+// CAN faults (faults_can.cpp): frame faults resolved to identifiers, bus-off to the device
+// runtime's test hook, babbling on the bus; every bad entry refused with its reason.
+TEST(Scenario, CanFaultsResolveToIdsAndTheBusOffHook) {
+  TempDir dir;
+  dir.write("sc.yaml", kSpacecraft);
+  const auto s = load_scenario(dir.write(
+      "scenario.yaml",
+      with_faults("  - {name: d, target: rw_x, kind: can_frame_drop, at_s: 1, until_s: 2, params: {fraction: 0.5}}\n"
+                  "  - {name: l, target: bus, kind: can_frame_delay, at_s: 1, params: {delay_ms: 80, direction: rx}}\n"
+                  "  - {name: c, target: rw_y, kind: can_frame_corrupt, at_s: 1, params: {bits: 2, ids: [0x712]}}\n"
+                  "  - {name: o, target: rw_y, kind: can_bus_off, at_s: 2, params: {recovery_ms: 250}}\n"
+                  "  - {name: o2, target: rw_x, kind: can_bus_off, at_s: 3}\n"
+                  "  - {name: b, target: bus, kind: can_babbling, at_s: 3, until_s: 4, params: {id: 0x010}}\n")));
+  ASSERT_EQ(s.faults.size(), 6u);
+  const auto& d = s.faults[0];
+  EXPECT_EQ(d.owner, hil::config::FaultOwner::can_gateway);
+  EXPECT_EQ(d.device, "rw_x");
+  EXPECT_DOUBLE_EQ(d.num.at("fraction"), 0.5);
+  EXPECT_DOUBLE_EQ(d.num.at("direction"), 3);
+  EXPECT_EQ(d.ids.size(), 12u);  // the device's own COB-IDs
+  EXPECT_NE(std::find(d.ids.begin(), d.ids.end(), 0x191u), d.ids.end());
+  EXPECT_NE(std::find(d.ids.begin(), d.ids.end(), 0x711u), d.ids.end());
+  EXPECT_EQ(std::find(d.ids.begin(), d.ids.end(), 0x080u), d.ids.end());
+  const auto& l = s.faults[1];
+  EXPECT_EQ(l.device, "bus");
+  EXPECT_DOUBLE_EQ(l.num.at("delay_ms"), 80);
+  EXPECT_DOUBLE_EQ(l.num.at("direction"), 2);
+  EXPECT_DOUBLE_EQ(l.num.at("ids_inverted"), 1);  // every frame but SYNC and NMT
+  EXPECT_EQ(l.ids, (std::vector<uint32_t>{0x080, 0x000}));
+  EXPECT_EQ(s.faults[2].ids, std::vector<uint32_t>{0x712});
+  EXPECT_DOUBLE_EQ(s.faults[2].num.at("bits"), 2);
+  const auto& o = s.faults[3];
+  ASSERT_EQ(o.inject.size(), 1u);
+  EXPECT_EQ(o.inject[0].index, 0x2FF0);
+  EXPECT_EQ(o.inject[0].value, 250000u);  // [us]
+  EXPECT_FALSE(o.device_answers_inject);
+  EXPECT_EQ(o.node_id, 18);
+  EXPECT_EQ(s.faults[4].inject[0].value, 1408u);  // 128 x 11 bits at 1 Mbit/s
+  EXPECT_EQ(s.faults[5].device, "bus");
+  EXPECT_EQ(s.faults[5].ids, std::vector<uint32_t>{0x010});
+  EXPECT_DOUBLE_EQ(s.faults[5].num.at("rate_hz"), 2000);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    CanFaults, ScenarioErrors,
+    ::testing::Values(
+        BadCase{"can_target", with_faults("  - {name: f, target: rw_q, kind: can_frame_drop, at_s: 1}\n"),
+                "can_frame_drop target must be 'bus' or a CAN device, got 'rw_q' (devices: rw_x, rw_y)"},
+        BadCase{"can_fraction", with_faults("  - {name: f, target: bus, kind: can_frame_drop, at_s: 1, params: {fraction: 0}}\n"),
+                "fraction must be in (0, 1]"},
+        BadCase{"can_delay_missing", with_faults("  - {name: f, target: bus, kind: can_frame_delay, at_s: 1}\n"),
+                "can_frame_delay needs params.delay_ms"},
+        BadCase{"can_delay_range", with_faults("  - {name: f, target: bus, kind: can_frame_delay, at_s: 1, params: {delay_ms: 20000}}\n"),
+                "delay_ms must be in (0, 10000]"},
+        BadCase{"can_bits", with_faults("  - {name: f, target: bus, kind: can_frame_corrupt, at_s: 1, params: {bits: 65}}\n"),
+                "bits must be in [1, 64]"},
+        BadCase{"can_bits_whole", with_faults("  - {name: f, target: bus, kind: can_frame_corrupt, at_s: 1, params: {bits: 1.5}}\n"),
+                "bits must be a whole number"},
+        BadCase{"can_sync", with_faults("  - {name: f, target: bus, kind: can_frame_drop, at_s: 1, params: {ids: [0x80]}}\n"),
+                "the SYNC (0x080) is the emulated devices' tick"},
+        BadCase{"can_id_range", with_faults("  - {name: f, target: bus, kind: can_frame_drop, at_s: 1, params: {ids: [0x800]}}\n"),
+                "ids must be 11-bit CAN identifiers"},
+        BadCase{"can_id_not_device", with_faults("  - {name: f, target: rw_x, kind: can_frame_drop, at_s: 1, params: {ids: [0x192]}}\n"),
+                "0x192 is not a COB-ID of rw_x"},
+        BadCase{"can_direction", with_faults("  - {name: f, target: bus, kind: can_frame_drop, at_s: 1, params: {direction: up}}\n"),
+                "direction must be tx"},
+        BadCase{"can_param_unknown", with_faults("  - {name: f, target: bus, kind: can_frame_drop, at_s: 1, params: {bits: 2}}\n"),
+                "unknown key"},
+        BadCase{"bus_off_bus", with_faults("  - {name: f, target: bus, kind: can_bus_off, at_s: 1}\n"),
+                "can_bus_off needs a device target"},
+        BadCase{"bus_off_short", with_faults("  - {name: f, target: rw_x, kind: can_bus_off, at_s: 1, params: {recovery_ms: 1}}\n"),
+                "recovery_ms must be in [1.408"},
+        BadCase{"bus_off_until", with_faults("  - {name: f, target: rw_x, kind: can_bus_off, at_s: 1, until_s: 2}\n"),
+                "can_bus_off ends by itself"},
+        BadCase{"babbling_device", with_faults("  - {name: f, target: rw_x, kind: can_babbling, at_s: 1}\n"),
+                "can_babbling target must be 'bus'"},
+        BadCase{"babbling_id", with_faults("  - {name: f, target: bus, kind: can_babbling, at_s: 1, params: {id: 0x181}}\n"),
+                "id must be in [1, 127]"}),
+    [](const auto& p) { return std::string(p.param.label); });
+
+// Process faults (the launcher's): a node of the scenario as target, paired on the device the
+// gateway's detections name; and the nodes' restart policies.
+TEST(Scenario, ProcessFaultsAndRestartPolicies) {
+  TempDir dir;
+  dir.write("sc.yaml", kSpacecraft);
+  std::string text = with_faults("  - {name: k, target: rw-y, kind: process_kill, at_s: 1}\n"
+                                 "  - {name: h, target: sensors, kind: process_hang, at_s: 2, params: {duration_s: 1.5}}\n");
+  const std::string driver = "{name: rw-y, type: rw-driver, params: {wheel: rw_y, node_id: 18}}";
+  text.replace(text.find(driver), driver.size(),
+               "{name: rw-y, type: rw-driver, params: {wheel: rw_y, node_id: 18}, "
+               "restart: {policy: on_failure, max_restarts: 2, delay_s: 0.25}}");
+  const auto s = load_scenario(dir.write("scenario.yaml", text));
+  ASSERT_EQ(s.faults.size(), 2u);
+  const auto& k = s.faults[0];
+  EXPECT_EQ(k.owner, hil::config::FaultOwner::launcher);
+  EXPECT_EQ(k.target, "rw-y");
+  EXPECT_EQ(k.device, "rw_y");  // the gateway's device: its heartbeat_lost pairs with the kill
+  EXPECT_EQ(k.node_id, 18);
+  EXPECT_EQ(k.at_tick, 10u);
+  EXPECT_NE(k.describe.find("SIGKILL"), std::string::npos) << k.describe;
+  const auto& h = s.faults[1];
+  EXPECT_EQ(h.device, "sensors");
+  EXPECT_DOUBLE_EQ(h.num.at("duration_s"), 1.5);
+  EXPECT_NE(h.describe.find("SIGSTOP"), std::string::npos) << h.describe;
+
+  const auto& rw = s.node("rw-y")->restart;
+  EXPECT_EQ(rw.policy, hil::config::RestartPolicy::When::on_failure);
+  EXPECT_EQ(rw.max_restarts, 2);
+  EXPECT_DOUBLE_EQ(rw.delay_s, 0.25);
+  EXPECT_EQ(s.node("rw-x")->restart.policy, hil::config::RestartPolicy::When::never);  // the default
+
+  // A live command is checked the same way; --for is refused with the reason.
+  const auto live = hil::config::parse_fault_command(s, "live", "adcs", "process_kill", "", 3.0, 0.0);
+  EXPECT_EQ(live.device, "adcs");
+  try {
+    (void)hil::config::parse_fault_command(s, "live2", "rw-x", "process_hang", "{duration_s: 1}", 3.0, 2.0);
+    ADD_FAILURE() << "accepted --for";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("process_hang lasts params.duration_s of wall time: no until_s (--for)"),
+              std::string::npos) << e.what();
+  }
+  try {
+    (void)hil::config::parse_fault_command(s, "live3", "rw-q", "process_kill", "", 3.0, 0.0);
+    ADD_FAILURE() << "accepted an unknown node";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no node 'rw-q' (nodes: dynamics, sensors, adcs, can-gateway, "
+                                         "rw-x, rw-y)"),
+              std::string::npos) << e.what();
+  }
+}
+
+namespace {
+std::string with_restart(const std::string& restart) {
+  return with("{name: rw-x, type: rw-driver, params: {wheel: rw_x, node_id: 0x11}}",
+              "{name: rw-x, type: rw-driver, params: {wheel: rw_x, node_id: 0x11}, restart: " + restart + "}");
+}
+}  // namespace
+
+INSTANTIATE_TEST_SUITE_P(
+    ProcessFaults, ScenarioErrors,
+    ::testing::Values(
+        BadCase{"unknown_node", with_faults("  - {name: f, target: rw_x, kind: process_kill, at_s: 1}\n"),
+                "no node 'rw_x' (nodes: dynamics, sensors, adcs, can-gateway, rw-x, rw-y)"},
+        BadCase{"kill_dynamics", with_faults("  - {name: f, target: dynamics, kind: process_kill, at_s: 1}\n"),
+                "process_kill of 'dynamics' refused: the dynamics node is the clock master"},
+        BadCase{"kill_until", with_faults("  - {name: f, target: adcs, kind: process_kill, at_s: 1, until_s: 2}\n"),
+                "process_kill is instantaneous: no until_s"},
+        BadCase{"kill_params", with_faults("  - {name: f, target: adcs, kind: process_kill, at_s: 1, params: {signal: TERM}}\n"),
+                "unknown key"},
+        BadCase{"hang_until", with_faults("  - {name: f, target: adcs, kind: process_hang, at_s: 1, until_s: 2, params: {duration_s: 1}}\n"),
+                "process_hang lasts params.duration_s of wall time: no until_s"},
+        BadCase{"hang_duration_missing", with_faults("  - {name: f, target: adcs, kind: process_hang, at_s: 1}\n"),
+                "process_hang needs params.duration_s"},
+        BadCase{"hang_duration_range", with_faults("  - {name: f, target: adcs, kind: process_hang, at_s: 1, params: {duration_s: 0}}\n"),
+                "duration_s must be in (0, 60] s"},
+        BadCase{"restart_policy", with_restart("{policy: sometimes}"),
+                "unknown restart policy 'sometimes' (known: never, on_failure)"},
+        BadCase{"restart_policy_missing", with_restart("{max_restarts: 2}"), "missing required key 'nodes[4].restart.policy'"},
+        BadCase{"restart_max", with_restart("{policy: on_failure, max_restarts: 0}"), "max_restarts must be in [1, 100]"},
+        BadCase{"restart_delay", with_restart("{policy: on_failure, delay_s: -1}"), "delay_s must be in [0, 60] s"},
+        BadCase{"restart_key", with_restart("{policy: on_failure, tries: 2}"), "unknown key"},
+        BadCase{"restart_dynamics", with("{name: dynamics, type: dynamics}",
+                                         "{name: dynamics, type: dynamics, restart: {policy: on_failure}}"),
+                "its restart policy can only be never"}),
+    [](const auto& p) { return std::string(p.param.label); });
+
+// Sensor faults (faults_sensor.cpp, injected by the sensors node): the gyro and the star
+// tracker as targets, each kind on its own sensor, parameters ranged.
+TEST(Scenario, SensorFaultsResolveToTheSensor) {
+  TempDir dir;
+  dir.write("sc.yaml", kSpacecraft);
+  const auto s = load_scenario(dir.write(
+      "scenario.yaml",
+      with_faults("  - {name: b, target: gyro, kind: gyro_bias_step, at_s: 1, until_s: 2, params: {axis: y, bias_deg_s: -0.05}}\n"
+                  "  - {name: n, target: gyro, kind: gyro_noise_rise, at_s: 1.05, params: {sigma_deg_s: 0.02}}\n"
+                  "  - {name: d, target: gyro, kind: gyro_dropout, at_s: 3, until_s: 4}\n"
+                  "  - {name: st, target: star_tracker, kind: star_tracker_blinding, at_s: 2}\n")));
+  ASSERT_EQ(s.faults.size(), 4u);
+  for (const auto& f : s.faults) {
+    EXPECT_EQ(f.owner, hil::config::FaultOwner::sensors) << f.name;
+    EXPECT_EQ(f.device, f.target) << f.name;  // the launcher pairs detections on the sensor's name
+    EXPECT_FALSE(f.describe.empty()) << f.name;
+  }
+  const auto& b = s.faults[0];
+  EXPECT_DOUBLE_EQ(b.num.at("axis"), 1.0);
+  EXPECT_DOUBLE_EQ(b.num.at("bias_deg_s"), -0.05);
+  EXPECT_EQ(b.at_tick, 10u);
+  EXPECT_EQ(b.until_tick, 20u);
+  EXPECT_EQ(b.describe, "gyro y bias -0.05 deg/s");
+  EXPECT_DOUBLE_EQ(s.faults[1].num.at("sigma_deg_s"), 0.02);
+  EXPECT_EQ(s.faults[1].at_tick, 11u);
+  EXPECT_FALSE(s.faults[1].until_tick);
+  EXPECT_TRUE(s.faults[2].num.empty());
+  EXPECT_EQ(s.faults[3].device, "star_tracker");
+  EXPECT_EQ(hil::config::fault_owner("star_tracker_blinding"), hil::config::FaultOwner::sensors);
+
+  // A live command is checked the same way, and refused with the reason.
+  const auto live = hil::config::parse_fault_command(s, "live", "gyro", "gyro_bias_step", "{axis: z, bias_deg_s: 1}",
+                                                     3.0, 0.5);
+  EXPECT_EQ(live.until_tick, 35u);
+  EXPECT_DOUBLE_EQ(live.num.at("axis"), 2.0);
+  try {
+    (void)hil::config::parse_fault_command(s, "live2", "star_tracker", "gyro_dropout", "", 3.0, 0.0);
+    ADD_FAILURE() << "accepted a gyro kind on the star tracker";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("gyro_dropout does not apply to 'star_tracker' (star_tracker kinds: "
+                                         "star_tracker_blinding)"),
+              std::string::npos) << e.what();
+  }
+}
+
+TEST(ScenarioErrors, SensorFaultsNeedASensorsNode) {
+  std::string text = with_faults("  - {name: f, target: gyro, kind: gyro_dropout, at_s: 1}\n");
+  const std::string sensors = "  - {name: sensors, type: sensors}\n";
+  text.erase(text.find(sensors), sensors.size());
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find("no sensors node in the scenario to inject gyro_dropout"), std::string::npos) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SensorFaults, ScenarioErrors,
+    ::testing::Values(
+        BadCase{"sensor_target", with_faults("  - {name: f, target: sun_sensor, kind: gyro_dropout, at_s: 1}\n"),
+                "no sensor 'sun_sensor' (sensors: gyro, star_tracker)"},
+        BadCase{"sensor_wrong_sensor", with_faults("  - {name: f, target: gyro, kind: star_tracker_blinding, at_s: 1}\n"),
+                "star_tracker_blinding does not apply to 'gyro' (gyro kinds: gyro_bias_step, gyro_noise_rise, "
+                "gyro_dropout)"},
+        BadCase{"bias_axis_missing", with_faults("  - {name: f, target: gyro, kind: gyro_bias_step, at_s: 1, params: {bias_deg_s: 0.1}}\n"),
+                "gyro_bias_step needs params.axis (x, y or z)"},
+        BadCase{"bias_axis", with_faults("  - {name: f, target: gyro, kind: gyro_bias_step, at_s: 1, params: {axis: w, bias_deg_s: 0.1}}\n"),
+                "axis must be x, y or z, got 'w'"},
+        BadCase{"bias_missing", with_faults("  - {name: f, target: gyro, kind: gyro_bias_step, at_s: 1, params: {axis: x}}\n"),
+                "gyro_bias_step needs params.bias_deg_s"},
+        BadCase{"bias_range", with_faults("  - {name: f, target: gyro, kind: gyro_bias_step, at_s: 1, params: {axis: x, bias_deg_s: 20}}\n"),
+                "bias_deg_s must be in [-10, 10] deg/s, got 20"},
+        BadCase{"bias_zero", with_faults("  - {name: f, target: gyro, kind: gyro_bias_step, at_s: 1, params: {axis: x, bias_deg_s: 0}}\n"),
+                "bias_deg_s must be non-zero"},
+        BadCase{"noise_missing", with_faults("  - {name: f, target: gyro, kind: gyro_noise_rise, at_s: 1}\n"),
+                "gyro_noise_rise needs params.sigma_deg_s"},
+        BadCase{"noise_range", with_faults("  - {name: f, target: gyro, kind: gyro_noise_rise, at_s: 1, params: {sigma_deg_s: 0}}\n"),
+                "sigma_deg_s must be in (0, 10] deg/s"},
+        BadCase{"dropout_params", with_faults("  - {name: f, target: gyro, kind: gyro_dropout, at_s: 1, params: {axis: x}}\n"),
+                "unknown key"},
+        BadCase{"blinding_until", with_faults("  - {name: f, target: star_tracker, kind: star_tracker_blinding, at_s: 2, until_s: 1}\n"),
+                "until_s must be in (at_s, duration_s]"}),
+    [](const auto& p) { return std::string(p.param.label); });
