@@ -135,6 +135,10 @@ struct WheelCommand {
 };
 
 /// Wheel telemetry as reported by the device over CAN (keyed by wheel index).
+/// Bit of WheelTelemetry / EncoderSample `status` set by the gateway: the device did not answer
+/// this tick's SYNC in time and these are its last values, republished so nobody waits for them.
+inline constexpr uint32_t kTelemetryStale = 0x8000'0000u;
+
 struct WheelTelemetry {
   uint8_t wheel = 0;  ///< key: wheel index in the spacecraft model
   int64_t t_ns = 0;
@@ -207,7 +211,8 @@ struct TimingStats {
 };
 
 /// What happened to a fault.
-enum class FaultEventKind : uint8_t { injected = 0, cleared = 1, detected = 2, rejected = 3 };
+/// reaction: what the flight software did about a detection (isolated a unit, changed mode).
+enum class FaultEventKind : uint8_t { injected = 0, cleared = 1, detected = 2, rejected = 3, reaction = 4 };
 
 /// A fault injected or cleared, a detection, or a refused fault command (event topic).
 struct FaultEvent {
@@ -253,6 +258,22 @@ void set_text(std::array<char, N>& dst, std::string_view src) {
   const std::size_t n = src.size() < N - 1 ? src.size() : N - 1;
   for (std::size_t i = 0; i < n; ++i) dst[i] = src[i];
   for (std::size_t i = n; i < N; ++i) dst[i] = '\0';
+}
+
+/// A FaultEvent with every field set (the texts cut to their fields' lengths).
+inline FaultEvent make_fault_event(FaultEventKind what, int64_t t_ns, uint64_t tick, std::string_view node,
+                                   std::string_view fault, std::string_view target, std::string_view kind,
+                                   std::string_view message) {
+  FaultEvent e{};
+  e.t_ns = t_ns;
+  e.tick = tick;
+  e.what = what;
+  set_text(e.node, node);
+  set_text(e.fault, fault);
+  set_text(e.target, target);
+  set_text(e.kind, kind);
+  set_text(e.message, message);
+  return e;
 }
 
 /// View a bounded char array as a string (up to the first NUL).

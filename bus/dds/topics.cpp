@@ -334,7 +334,7 @@ void to_wire(const msg::FaultEvent& m, hil_msgs_FaultEvent& w) {
   w.t_ns = m.t_ns;
   w.tick = m.tick;
   const auto k = static_cast<uint8_t>(m.what);
-  w.what = k <= 3 ? static_cast<hil_msgs_FaultEventKind>(k) : hil_msgs_FAULT_REJECTED;
+  w.what = k <= 4 ? static_cast<hil_msgs_FaultEventKind>(k) : hil_msgs_FAULT_REJECTED;
   copy_text(m.node.data(), m.node.size(), w.node, sizeof w.node);
   copy_text(m.fault.data(), m.fault.size(), w.fault, sizeof w.fault);
   copy_text(m.target.data(), m.target.size(), w.target, sizeof w.target);
@@ -345,7 +345,7 @@ void from_wire(const hil_msgs_FaultEvent& w, msg::FaultEvent& m) {
   m.t_ns = w.t_ns;
   m.tick = w.tick;
   const auto k = static_cast<unsigned>(w.what);
-  m.what = k <= 3 ? static_cast<msg::FaultEventKind>(k) : msg::FaultEventKind::rejected;
+  m.what = k <= 4 ? static_cast<msg::FaultEventKind>(k) : msg::FaultEventKind::rejected;
   copy_text(w.node, sizeof w.node, m.node.data(), m.node.size());
   copy_text(w.fault, sizeof w.fault, m.fault.data(), m.fault.size());
   copy_text(w.target, sizeof w.target, m.target.data(), m.target.size());

@@ -1,5 +1,5 @@
 # Flight software: control laws (library, tested alone) and the hil-adcs node.
-add_library(hil_adcs STATIC damping_law.cpp)
+add_library(hil_adcs STATIC damping_law.cpp wheel_fdir.cpp)
 add_library(hil::adcs ALIAS hil_adcs)
 target_include_directories(hil_adcs PUBLIC ${HIL_SOURCE_DIR})
 target_link_libraries(hil_adcs PUBLIC Eigen3::Eigen)
@@ -18,3 +18,6 @@ hil_set_warnings(hil-adcs)
 # Seed 001 (Zhang & Hao) and seed 000 (Gou & Li) control laws, one library each.
 add_subdirectory(zhang_hao)
 add_subdirectory(gou_li)
+
+# Sensor fault detection (gyro, star tracker): passive, part of the flight software library.
+target_sources(hil_adcs PRIVATE sensor_monitor.cpp)

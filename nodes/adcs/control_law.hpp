@@ -30,6 +30,18 @@ struct AdcsInput {
   /// (I (Omega + a . omega) at tick k-1) plus the torque the wheel reported applying since.
   std::array<double, msg::kMaxWheels> wheel_h_Nms{};
   bool wheel_speed_valid = false;  ///< false until every wheel has reported once
+  /// Wheels the flight software's FDIR lets the law use (not isolated, device up).
+  std::array<bool, msg::kMaxWheels> wheel_available = [] {
+    std::array<bool, msg::kMaxWheels> a{};
+    a.fill(true);
+    return a;
+  }();
+  /// Joints whose gimbal device the FDIR lets the law drive (not jammed or failed, device up).
+  std::array<bool, msg::kMaxJoints> joint_available = [] {
+    std::array<bool, msg::kMaxJoints> a{};
+    a.fill(true);
+    return a;
+  }();
   std::array<double, msg::kMaxJoints> joint_angle_rad{};
   std::array<double, msg::kMaxJoints> joint_rate_rad_s{};
   bool joints_valid = false;

@@ -79,25 +79,24 @@ class ZhangHaoLaw final : public ControlLaw {
   bool started_ = false;
 };
 
-std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const config::NodeEntry& n) {
+/// Seed 001's parameters for the wheel pair (w0, w1) of the spacecraft. The body inertia is the
+/// spacecraft's less the pair's axial rotor inertias: any other wheel is counted rigid with
+/// the body (as a seized or stopped rotor is).
+zhang_hao::ZhangHaoParams zhang_hao_params(const config::Scenario& s, const config::NodeEntry& n,
+                                           std::array<std::size_t, 2> pair, int& single,
+                                           std::array<int, zhang_hao::kSixJets>& six, const std::string& where) {
   const auto& sc = s.spacecraft;
-  const std::string where = s.file.string() + ": adcs law zhang_hao: ";
-  if (sc.wheels.size() != 2) {
-    throw config::ConfigError(where + "needs a spacecraft with exactly two wheels (it has " +
-                              std::to_string(sc.wheels.size()) + ")");
-  }
   zhang_hao::ZhangHaoParams p;
   p.body.J_B_kg_m2 = sc.inertia_B_kg_m2;
   for (std::size_t i = 0; i < 2; ++i) {
-    p.body.wheel_axis_B[i] = sc.wheels[i].axis_B;
-    p.body.wheel_max_torque_Nm[i] = sc.wheels[i].max_torque_Nm;
-    p.body.J_B_kg_m2 -= sc.wheels[i].inertia_kg_m2 * sc.wheels[i].axis_B * sc.wheels[i].axis_B.transpose();
-    p.damping_gain_Nms_per_rad[i] = n.adcs.damping_gain[i];
+    const auto& w = sc.wheels[pair[i]];
+    p.body.wheel_axis_B[i] = w.axis_B;
+    p.body.wheel_max_torque_Nm[i] = w.max_torque_Nm;
+    p.body.J_B_kg_m2 -= w.inertia_kg_m2 * w.axis_B * w.axis_B.transpose();
+    p.damping_gain_Nms_per_rad[i] = n.adcs.damping_gain[pair[i]];
   }
   p.period_s = static_cast<double>(s.time.control_period_ns) * 1e-9;
   constexpr double kValveResolution_s = 100e-6;  // the valve PDO's on-time step
-  int single = -1;
-  std::array<int, zhang_hao::kSixJets> six{};
   six.fill(-1);
   if (n.adcs.sequence == "six_jet") {
     // Slots +x, -x, +y, -y, +z, -z: each filled by the thruster whose torque points that way.
@@ -136,8 +135,121 @@ std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const conf
     p.firing.pulse = {p.period_s, std::max(jet.min_on_time_s, kValveResolution_s), kValveResolution_s, p.period_s};
     p.six_jet.pulse = p.firing.pulse;
   }
+  return p;
+}
+
+std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const config::NodeEntry& n) {
+  const auto& sc = s.spacecraft;
+  const std::string where = s.file.string() + ": adcs law zhang_hao: ";
+  if (sc.wheels.size() != 2) {
+    throw config::ConfigError(where + "needs a spacecraft with exactly two wheels (it has " +
+                              std::to_string(sc.wheels.size()) + ")");
+  }
+  int single = -1;
+  std::array<int, zhang_hao::kSixJets> six{};
+  const auto p = zhang_hao_params(s, n, {0, 1}, single, six, where);
   try {
     return std::make_unique<ZhangHaoLaw>(p, six, single, n.adcs, s.target_q_BN);
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(where + e.what());
+  }
+}
+
+/// FDIR reconfiguration of the wheels (law `fdir`). Uses every wheel the flight software's
+/// wheel FDIR says is available (AdcsInput::wheel_available):
+/// - three_axis_damping: eq. (16) of seed 001 on each available wheel, while they span the
+///   three axes (four wheels, or three after a loss): each wheel's torque is proportional to
+///   the body rate along its axis, so the wheels take the body's momentum on all axes;
+/// - when only the configured coplanar pair is left: seed 001's underactuated sequence
+///   (two-wheel damping, jet alignment, jet firing, hold) on that pair and the single jet,
+///   which also removes the momentum the failed wheels left in the body;
+/// - safe when neither holds (fewer wheels, or two that are not the pair): every actuator
+///   off, and it stays there. Reconfiguration only goes down: a wheel that comes back after
+///   the underactuated mode started is not taken back.
+class FdirLaw final : public ControlLaw {
+ public:
+  FdirLaw(std::vector<DampingWheel> wheels, const zhang_hao::ZhangHaoParams& p, std::array<std::size_t, 2> pair,
+          int single_jet_index)
+      : wheels_(std::move(wheels)), active_(wheels_.size()), c_(p), pair_(pair), single_jet_index_(single_jet_index) {}
+  [[nodiscard]] LawNeeds needs() const noexcept override { return {true, true, false}; }
+  void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
+    const double t = static_cast<double>(in.t_ns) * 1e-9;
+    if (stage_ == Stage::three_axis && !spans_three_axes(in)) {
+      const bool pair_left = in.wheel_available[pair_[0]] && in.wheel_available[pair_[1]];
+      stage_ = pair_left ? Stage::underactuated : Stage::safe;
+      if (pair_left) c_.start_underactuated(t);
+    } else if (stage_ == Stage::underactuated && !(in.wheel_available[pair_[0]] && in.wheel_available[pair_[1]])) {
+      stage_ = Stage::safe;
+    }
+    if (!in.omega_valid || stage_ == Stage::safe) return;
+    if (stage_ == Stage::three_axis) {
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < wheels_.size(); ++i) {
+        if (in.wheel_available[i]) active_[k++] = wheels_[i];
+      }
+      std::array<double, msg::kMaxWheels> tau{};
+      two_wheel_damping(in.omega_BN_B, std::span<const DampingWheel>(active_.data(), k), std::span<double>(tau.data(), k));
+      k = 0;
+      for (std::size_t i = 0; i < wheels_.size(); ++i) {
+        if (in.wheel_available[i]) out.wheel_torque_Nm[i] = tau[k++];
+      }
+      return;
+    }
+    zhang_hao::ZhangHaoInputs z;
+    z.t_s = t;
+    z.omega_BN_B = in.omega_BN_B;
+    z.q_BN = in.q_BN;
+    for (std::size_t i = 0; i < 2; ++i) z.wheel_h_Nms[i] = in.wheel_speed_valid ? in.wheel_h_Nms[pair_[i]] : 0.0;
+    const auto o = c_.step(z);
+    out.wheel_torque_Nm[pair_[0]] = o.wheel_torque_Nm[0];
+    out.wheel_torque_Nm[pair_[1]] = o.wheel_torque_Nm[1];
+    if (single_jet_index_ >= 0) out.jet_on_time_s[static_cast<std::size_t>(single_jet_index_)] = o.jet_on_time_s;
+  }
+  [[nodiscard]] std::string_view mode() const noexcept override {
+    if (stage_ == Stage::three_axis) return "three_axis_damping";
+    if (stage_ == Stage::safe) return "safe";
+    return zhang_hao::to_string(c_.mode());
+  }
+
+ private:
+  enum class Stage : uint8_t { three_axis, underactuated, safe };
+  [[nodiscard]] bool spans_three_axes(const AdcsInput& in) const noexcept {
+    Eigen::Matrix3d g = Eigen::Matrix3d::Zero();  // sum of e_i e_i^T over the available wheels
+    for (std::size_t i = 0; i < wheels_.size(); ++i) {
+      if (in.wheel_available[i]) g.noalias() += wheels_[i].axis_B * wheels_[i].axis_B.transpose();
+    }
+    return g.determinant() > 1e-6;
+  }
+  std::vector<DampingWheel> wheels_;
+  std::vector<DampingWheel> active_;  ///< scratch, sized at set-up
+  zhang_hao::ZhangHaoController c_;
+  std::array<std::size_t, 2> pair_;
+  int single_jet_index_;
+  Stage stage_ = Stage::three_axis;
+};
+
+std::unique_ptr<ControlLaw> make_fdir(const config::Scenario& s, const config::NodeEntry& n) {
+  const auto& sc = s.spacecraft;
+  const std::string where = s.file.string() + ": adcs law fdir: ";
+  const std::array<std::size_t, 2> pair{static_cast<std::size_t>(n.adcs.underactuated_wheels[0]),
+                                        static_cast<std::size_t>(n.adcs.underactuated_wheels[1])};
+  if (sc.wheels.size() < 3) throw config::ConfigError(where + "needs three wheels or more (it reconfigures down to two)");
+  const Eigen::Vector3d a0 = sc.wheels[pair[0]].axis_B, a1 = sc.wheels[pair[1]].axis_B;
+  if (a0.cross(a1).norm() < 0.1) {
+    throw config::ConfigError(where + "underactuated_wheels " + sc.wheels[pair[0]].name + " and " +
+                              sc.wheels[pair[1]].name + " are (nearly) parallel: they span no plane");
+  }
+  config::NodeEntry single_jet = n;
+  single_jet.adcs.sequence = "underactuated";
+  int single = -1;
+  std::array<int, zhang_hao::kSixJets> six{};
+  const auto p = zhang_hao_params(s, single_jet, pair, single, six, where);
+  std::vector<DampingWheel> wheels;
+  for (std::size_t i = 0; i < sc.wheels.size(); ++i) {
+    wheels.push_back({sc.wheels[i].axis_B, n.adcs.damping_gain[i], sc.wheels[i].max_torque_Nm});
+  }
+  try {
+    return std::make_unique<FdirLaw>(std::move(wheels), p, pair, single);
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(where + e.what());
   }
@@ -160,6 +272,24 @@ class GouLiLaw final : public ControlLaw {
     gou_li::GeneralizedSetpoint cmd;
     command_.sample(static_cast<double>(in.t_ns) * 1e-9, cmd);
     gou_li::GeneralizedMeasurement meas;
+    // FDIR: an antenna with a joint the FDIR took away (a jammed or failed gimbal) stops
+    // tracking: both its axes are held where they were when it happened, its lost joint gets
+    // no torque, and the body law stops feeding forward a slew that no longer happens.
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto j0 = static_cast<std::size_t>(joint_of_dof_[2 * a]), j1 = static_cast<std::size_t>(joint_of_dof_[2 * a + 1]);
+      if (!held_[a] && !(in.joint_available[j0] && in.joint_available[j1])) {
+        held_[a] = true;
+        hold_rad_[2 * a] = in.joint_angle_rad[j0];
+        hold_rad_[2 * a + 1] = in.joint_angle_rad[j1];
+      }
+      if (!held_[a]) continue;
+      for (std::size_t k = 0; k < 2; ++k) {
+        const auto dof = static_cast<Eigen::Index>(3 + 2 * a + k);
+        cmd.q_rad[dof] = hold_rad_[2 * a + k];
+        cmd.qd_rad_s[dof] = 0.0;
+        cmd.qdd_rad_s2[dof] = 0.0;
+      }
+    }
     // Body angles: the rotation vector of q_BN, the paper's small attitude angles.
     const Eigen::AngleAxisd aa(in.q_BN);
     meas.q_rad.head<3>() = aa.angle() * aa.axis();
@@ -177,9 +307,14 @@ class GouLiLaw final : public ControlLaw {
     tau_w_.noalias() = allocation_ * o.torque_body_B_Nm();  // sized at set-up: no heap here
     for (Eigen::Index i = 0; i < tau_w_.size(); ++i) out.wheel_torque_Nm[static_cast<std::size_t>(i)] = tau_w_[i];
     const Eigen::Vector4d g = o.gimbal_torque_Nm();
-    for (std::size_t d = 0; d < 4; ++d) out.joint_torque_Nm[static_cast<std::size_t>(joint_of_dof_[d])] = g[static_cast<Eigen::Index>(d)];
+    for (std::size_t d = 0; d < 4; ++d) {
+      const auto j = static_cast<std::size_t>(joint_of_dof_[d]);
+      out.joint_torque_Nm[j] = in.joint_available[j] ? g[static_cast<Eigen::Index>(d)] : 0.0;
+    }
   }
-  [[nodiscard]] std::string_view mode() const noexcept override { return "tracking"; }
+  [[nodiscard]] std::string_view mode() const noexcept override {
+    return held_[0] && held_[1] ? "tracking_stopped" : held_[0] ? "tracking_z_only" : held_[1] ? "tracking_x_only" : "tracking";
+  }
 
  private:
   gou_li::PidFeedforwardLaw law_;
@@ -190,6 +325,8 @@ class GouLiLaw final : public ControlLaw {
   Eigen::VectorXd tau_w_;  ///< wheel torques of the tick, one per wheel
   double period_s_;
   uint64_t bad_ = 0;
+  std::array<bool, 2> held_{};        ///< antenna x, antenna z stopped by the FDIR
+  std::array<double, 4> hold_rad_{};  ///< their held joint angles, by DOF 3..6
 };
 
 std::unique_ptr<ControlLaw> make_gou_li(const config::Scenario& s, const config::NodeEntry& n) {
@@ -287,6 +424,7 @@ std::unique_ptr<ControlLaw> make_law(const config::Scenario& s, const config::No
     return std::make_unique<TwoWheelDampingLaw>(std::move(wheels));
   }
   if (n.adcs.law == "zhang_hao") return make_zhang_hao(s, n);
+  if (n.adcs.law == "fdir") return make_fdir(s, n);
   if (n.adcs.law == "gou_li") return make_gou_li(s, n);
   throw config::ConfigError(s.file.string() + ": unknown control law '" + n.adcs.law + "'");
 }

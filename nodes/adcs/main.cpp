@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include "nodes/adcs/law_factory.hpp"
+#include "nodes/adcs/sensor_monitor.hpp"
+#include "nodes/adcs/wheel_fdir.hpp"
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
@@ -45,6 +47,82 @@ int run(node::NodeContext& ctx) {
     }
   }
   uint64_t wheel_losses = 0;
+  // FDIR, isolation: residuals and hardware EMCYs latch a wheel out; the law reconfigures on
+  // the wheels left (law fdir). Every law is told, only fdir acts on it.
+  adcs::WheelFdirParams fdir_params;
+  fdir_params.wheels = n_wheels;
+  for (std::size_t w = 0; w < n_wheels && w < msg::kMaxWheels; ++w) fdir_params.rotor_inertia_kg_m2[w] = sc.wheels[w].inertia_kg_m2;
+  fdir_params.period_s = static_cast<double>(ctx.scenario.time.control_period_ns) * 1e-9;
+  fdir_params.residual_threshold_Nm = ctx.entry->adcs.fdir_residual_threshold_Nm;
+  fdir_params.residual_persistence = ctx.entry->adcs.fdir_residual_persistence;
+  adcs::WheelFdir fdir(fdir_params);
+  uint64_t wheels_isolated = 0, fdir_mode_changes = 0;
+  std::array<std::array<double, msg::kMaxWheels>, 4> commanded{};  // wheel torques by tick % 4
+  std::array<int64_t, 4> commanded_tick{-1, -1, -1, -1};
+  std::array<Eigen::Vector3d, 4> omega_seen{};  // body rate by tick % 4, for the residuals
+  std::array<int64_t, 4> omega_seen_tick{-1, -1, -1, -1};
+  auto wheel_device = [&](std::size_t w) -> std::string {
+    for (const auto& [name, i] : wheel_devices) {
+      if (i == w) return name;
+    }
+    return sc.wheels[w].name;
+  };
+  // An FDIR event of this node (detection or reaction), outside the loop's steady state.
+  auto fdir_event = [&](msg::FaultEventKind what, int64_t t_ns, uint64_t tick, const std::string& target,
+                        const char* kind, const std::string& message) {
+    node::heap::Pause pause;
+    if (!fault_events.write(msg::make_fault_event(what, t_ns, tick, ctx.opts.name, "", target, kind, message))) {
+      ctx.health->count_error();
+    }
+    spdlog::warn("t = {:.1f} s: {}: {}", static_cast<double>(t_ns) * 1e-9, kind, message);
+  };
+  auto wheels_left = [&] {
+    std::string list;
+    for (std::size_t w = 0; w < n_wheels; ++w) {
+      if (fdir.available(w)) list += (list.empty() ? "" : ", ") + sc.wheels[w].name;
+    }
+    return list.empty() ? std::string("none") : list;
+  };
+  const bool reconfigures = ctx.entry->adcs.law == "fdir";  // the law that acts on the isolation
+  // Gimbal devices: a hardware EMCY isolates the device's joints (latched), silence takes them
+  // away while it lasts. The seed-000 law then stops that antenna's tracking.
+  struct GimbalUnit {
+    std::string device;
+    std::vector<std::size_t> joints;
+    std::string joint_names;
+    bool isolated = false;
+    bool up = true;
+    uint32_t emcy_seen = 0;
+  };
+  std::vector<GimbalUnit> gimbals;
+  for (const auto* g : ctx.scenario.nodes_of(config::NodeType::can_gateway)) {
+    for (const auto& d : g->gateway.devices) {
+      if (d.kind != config::DeviceKind::gimbal_motor) continue;
+      GimbalUnit u;
+      u.device = d.name();
+      for (int j : d.joint_indices) u.joints.push_back(static_cast<std::size_t>(j));
+      for (const auto& n : d.joints) u.joint_names += (u.joint_names.empty() ? "" : ", ") + n;
+      gimbals.push_back(std::move(u));
+    }
+  }
+  std::array<bool, msg::kMaxJoints> joint_ok{};
+  joint_ok.fill(true);
+  uint64_t gimbals_isolated = 0;
+  auto on_verdict = [&](adcs::WheelVerdict v, std::size_t w, int64_t t_ns, uint64_t tick) {
+    if (v == adcs::WheelVerdict::none) return;
+    node::heap::Pause pause;
+    ++wheels_isolated;
+    const std::string dev = wheel_device(w);
+    if (v != adcs::WheelVerdict::isolated_emcy) {  // an EMCY is already the gateway's detection
+      fdir_event(msg::FaultEventKind::detected, t_ns, tick, dev,
+                 v == adcs::WheelVerdict::isolated_bearing ? "wheel_bearing_residual" : "wheel_drive_residual",
+                 fmt::format("wheel {}: residual {:.3g} N m for {} reports", sc.wheels[w].name,
+                             fdir.last_residual_Nm(w), fdir_params.residual_persistence));
+    }
+    fdir_event(msg::FaultEventKind::reaction, t_ns, tick, dev, "wheel_isolated",
+               "wheel " + sc.wheels[w].name + " isolated; wheels left: " + wheels_left() +
+                   (reconfigures ? "" : " (law " + ctx.entry->adcs.law + " does not reconfigure)"));
+  };
   // Send times of the last wheel commands by tick, for the end-to-end latency.
   constexpr std::size_t kE2eSlots = 64;
   std::array<int64_t, kE2eSlots> sent_tick{};
@@ -88,11 +166,41 @@ int run(node::NodeContext& ctx) {
   std::string last_mode;
   last_mode.reserve(64);  // mode names are short: no heap when the mode changes
 
+  // Sensor FDIR, detection only (sensor_monitor.hpp): sees every gyro and attitude sample;
+  // thresholds from the gyro noise the scenario declares for its sensors node.
+  const auto sensor_nodes = ctx.scenario.nodes_of(config::NodeType::sensors);
+  auto monitor_cfg = adcs::SensorMonitorConfig::defaults(
+      sensor_nodes.empty() ? 0.0 : sensor_nodes.front()->sensors.gyro_noise_rad_s, period_s);
+  if (lockstep) monitor_cfg.confirm_periods = 0.0;  // no backlog in lockstep: ticks alone decide "lost"
+  adcs::SensorMonitor sensor_monitor(monitor_cfg);
+  auto publish_sensor_detections = [&] {
+    adcs::SensorDetection d;
+    while (sensor_monitor.pop(d)) {
+      node::heap::Pause pause;  // an exceptional event, not the loop's steady state
+      msg::FaultEvent e{};
+      e.t_ns = d.t_ns;
+      e.tick = d.tick;
+      e.what = msg::FaultEventKind::detected;
+      msg::set_text(e.node, ctx.opts.name);
+      msg::set_text(e.target, d.target);
+      msg::set_text(e.kind, d.kind);
+      msg::set_text(e.message, d.message.data());
+      if (!fault_events.write(e)) ctx.health->count_error();
+      spdlog::warn("t = {:.1f} s: {}: {}", static_cast<double>(d.t_ns) * 1e-9, d.kind, d.message.data());
+    }
+  };
+
   auto drain = [&] {
     msg::AttitudeSample a{};
     while (attitude.take(a)) {
       att = a;
       have_att = true;
+      // Not before the first tick is served: a restarted flight software first drains the
+      // samples kept for late joiners (the attitude history before any gyro), out of order.
+      if (commands > 0) {
+        sensor_monitor.on_attitude(a, node::monotonic_ns());
+        publish_sensor_detections();
+      }
     }
     msg::EncoderSample e{};
     while (encoders.take(e)) {
@@ -109,6 +217,18 @@ int run(node::NodeContext& ctx) {
         e2e.add(node::monotonic_ns() - sent_ns[slot]);
         sent_tick[slot] = -1;
       }
+      if (w.wheel < n_wheels) {
+        // The residuals need the body rate and the command of the report's tick.
+        const auto slot4 = static_cast<std::size_t>(w.tick % 4);
+        // A stale republication (the device did not answer) carries no new measurement.
+        if ((w.status & msg::kTelemetryStale) == 0 && omega_seen_tick[slot4] == static_cast<int64_t>(w.tick) &&
+            commanded_tick[slot4] == static_cast<int64_t>(w.tick)) {
+          const auto& wheel = sc.wheels[w.wheel];
+          const double h = wheel.inertia_kg_m2 * (w.speed_rad_s + wheel.axis_B.dot(omega_seen[slot4]));
+          on_verdict(fdir.report(w.wheel, static_cast<int64_t>(w.tick), h, w.torque_Nm, commanded[slot4][w.wheel]),
+                     w.wheel, w.t_ns, w.tick);
+        }
+      }
       if (w.wheel < msg::kMaxWheels) {
         speed[w.wheel] = w.speed_rad_s;
         applied[w.wheel] = w.torque_Nm;
@@ -118,23 +238,39 @@ int run(node::NodeContext& ctx) {
     msg::DeviceHealth h{};
     while (device_health.take(h)) {
       if (commands == 0 && !pending) continue;  // the gateway's boot-time states: not a loss
-      for (const auto& [name, w] : wheel_devices) {
+      for (auto& u : gimbals) {
+        if (u.device != h.device.data()) continue;
+        u.up = h.heartbeat_ok && h.nmt_state == msg::DeviceNmtState::operational;
+        const bool new_emcy = h.emcy_count > u.emcy_seen;
+        u.emcy_seen = h.emcy_count;
+        const bool isolate = new_emcy && !u.isolated && adcs::WheelFdir::isolating_emcy(h.last_emcy_code);
+        if (isolate) u.isolated = true;
+        for (std::size_t j : u.joints) {
+          if (j < msg::kMaxJoints) joint_ok[j] = u.up && !u.isolated;
+        }
+        if (isolate) {
+          node::heap::Pause pause;
+          ++gimbals_isolated;
+          fdir_event(msg::FaultEventKind::reaction, pending ? pending->t_ns : h.t_ns, pending ? pending->tick : 0, u.device,
+                     "gimbal_isolated",
+                     fmt::format("gimbal {} isolated after EMCY 0x{:04x}: joints {} held, antenna stops tracking",
+                                 u.device, h.last_emcy_code, u.joint_names));
+        }
+      }
+      for (const auto& [name, wi] : wheel_devices) {
         if (name != h.device.data()) continue;
         const bool up = h.heartbeat_ok && h.nmt_state == msg::DeviceNmtState::operational;
-        if (up == wheel_up[w]) continue;
-        wheel_up[w] = up;
+        on_verdict(fdir.health(wi, up, h.emcy_count, h.last_emcy_code), wi, pending ? pending->t_ns : h.t_ns,
+                   pending ? pending->tick : 0);
+        if (up == wheel_up[wi]) continue;
+        wheel_up[wi] = up;
         node::heap::Pause pause;  // an exceptional event, not the loop's steady state
         if (!up) ++wheel_losses;
-        msg::FaultEvent e{};
-        e.t_ns = pending ? pending->t_ns : h.t_ns;
-        e.tick = pending ? pending->tick : 0;
-        e.what = msg::FaultEventKind::detected;
-        msg::set_text(e.node, ctx.opts.name);
-        msg::set_text(e.target, name);
-        msg::set_text(e.kind, up ? "wheel_back" : "wheel_lost");
-        msg::set_text(e.message, std::string("wheel ") + sc.wheels[w].name + (up ? " available again" : " unavailable: its device is " + std::string(h.heartbeat_ok ? "not operational" : "silent")));
-        if (!fault_events.write(e)) ctx.health->count_error();
-        spdlog::warn("t = {:.1f} s: {}", static_cast<double>(e.t_ns) * 1e-9, e.message.data());
+        fdir_event(msg::FaultEventKind::detected, pending ? pending->t_ns : h.t_ns, pending ? pending->tick : 0, name,
+                   up ? "wheel_back" : "wheel_lost",
+                   "wheel " + sc.wheels[wi].name +
+                       (up ? " available again"
+                           : " unavailable: its device is " + std::string(h.heartbeat_ok ? "not operational" : "silent")));
       }
     }
     msg::GyroSample g{};
@@ -146,6 +282,10 @@ int run(node::NodeContext& ctx) {
       }
       pending = g;
       wait_since = node::monotonic_ns();
+      if (commands > 0) {
+        sensor_monitor.on_gyro(g, wait_since);
+        publish_sensor_detections();
+      }
     }
   };
   // Everything tick k needs: attitude and encoders of tick k, wheel speeds of tick k-1 (the
@@ -195,6 +335,10 @@ int run(node::NodeContext& ctx) {
       in.wheel_h_Nms[w] = wheel.inertia_kg_m2 * (speed[w] + wheel.axis_B.dot(omega_j)) +
                           applied[w] * static_cast<double>(static_cast<int64_t>(k) - j) * period_s;
     }
+    for (std::size_t w = 0; w < n_wheels && w < msg::kMaxWheels; ++w) in.wheel_available[w] = fdir.available(w);
+    omega_seen[k % 4] = in.omega_BN_B;
+    omega_seen_tick[k % 4] = static_cast<int64_t>(k);
+    in.joint_available = joint_ok;
     in.joint_angle_rad = enc.angle_rad;
     in.joint_rate_rad_s = enc.rate_rad_s;
     in.joints_valid = have_enc && enc.valid;
@@ -208,6 +352,13 @@ int run(node::NodeContext& ctx) {
     timing.poll(in.t_ns);
     if (const std::string_view m = law->mode(); m != last_mode) {
       spdlog::info("t = {:.1f} s: mode {}", static_cast<double>(in.t_ns) * 1e-9, m);
+      if (!last_mode.empty() && wheels_isolated + gimbals_isolated > 0) {  // a mode change FDIR caused
+        node::heap::Pause pause;
+        ++fdir_mode_changes;
+        fdir_event(msg::FaultEventKind::reaction, in.t_ns, k, ctx.opts.name, "mode",
+                   n_wheels > 0 && wheels_isolated > 0 ? fmt::format("mode {} -> {} (wheels: {})", last_mode, m, wheels_left())
+                                                       : fmt::format("mode {} -> {}", last_mode, m));
+      }
       last_mode = m;
     }
     if (n_wheels > 0) {
@@ -216,6 +367,8 @@ int run(node::NodeContext& ctx) {
       c.tick = k;
       c.count = static_cast<uint8_t>(n_wheels);
       for (std::size_t i = 0; i < n_wheels; ++i) c.torque_Nm[i] = out.wheel_torque_Nm[i];
+      commanded[k % 4] = out.wheel_torque_Nm;
+      commanded_tick[k % 4] = static_cast<int64_t>(k);
       const std::size_t slot = static_cast<std::size_t>(k % kE2eSlots);
       sent_tick[slot] = static_cast<int64_t>(k);
       sent_ns[slot] = node::monotonic_ns();
@@ -244,10 +397,17 @@ int run(node::NodeContext& ctx) {
   timing.write(ctx.metrics);
   ctx.metrics.counter("commands", static_cast<double>(commands));
   ctx.metrics.counter("wheel_losses_detected", static_cast<double>(wheel_losses));
+  // Scenario metrics of the FDIR: units isolated, and whether the law ended in safe mode.
+  ctx.metrics.metric("wheels_isolated", static_cast<double>(wheels_isolated));
+  ctx.metrics.metric("fdir_mode_changes", static_cast<double>(fdir_mode_changes));
+  ctx.metrics.metric("gimbals_isolated", static_cast<double>(gimbals_isolated));
+  ctx.metrics.metric("safe_mode", last_mode == "safe" ? 1.0 : 0.0);
+  ctx.metrics.counter("wheel_residual_symptoms", static_cast<double>(fdir.symptoms()));
   // The end-to-end figures also as scenario metrics, for criteria and `hil bench`.
   if (e2e.count() > 0) node::write_latency(ctx.metrics, "e2e_command_to_telemetry", e2e);
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
   ctx.metrics.counter("incomplete_ticks", static_cast<double>(waits_timed_out));
+  for (const auto& [key, value] : sensor_monitor.counters()) ctx.metrics.counter(key, value);
   return 0;
 }
 

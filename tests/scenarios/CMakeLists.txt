@@ -22,6 +22,15 @@ endforeach()
 set(HIL_FAULT_SCENARIOS
   valve_stuck_open
   wheel_faults
+  can_frame_faults
+  can_bus_off
+  process_kill_restart
+  process_kill_lockstep
+  process_hang
+  gyro_faults
+  star_tracker_blinding
+  wheel_failures_to_underactuated
+  gimbal_jammed
 )
 foreach(s IN LISTS HIL_FAULT_SCENARIOS)
   add_test(NAME scenario.faults.${s}

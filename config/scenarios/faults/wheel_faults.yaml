@@ -3,9 +3,12 @@
 # blocked"); rw_x loses power at 60 s for one second of wall time (silent: its heartbeat is
 # missed, the flight software stops waiting for it; it boots again, the gateway configures and
 # starts it, and it rejoins). The total momentum stays conserved through both.
-# Detection: the power cut one tick later (no answer to the SYNC); the seizure when the drive
-# has seen a demand above 0.01 N m with the rotor still for 100 ms, which the damping law's
-# falling demand reaches only seconds later (4.8 s here): the limit below is that physics.
+# Detection: the power cut one tick later (no answer to the SYNC); the seizure by the flight
+# software's bearing residual 0.3 s later (the rotor stops following its motor torque: three
+# reports), and by the drive's own stall EMCY 0x7121 when it has seen a demand above 0.01 N m
+# with the rotor still for 100 ms, which the damping law's falling demand reaches only seconds
+# later (4.8 s here). The law here (two-wheel damping) does not reconfigure on the isolation;
+# wheel_failures_to_underactuated.yaml shows the law that does.
 scenario: wheel_faults
 description: skeleton damping with a seized wheel and a wheel power cycle
 spacecraft: ../../spacecraft/two_wheel_skeleton.yaml
@@ -39,7 +42,7 @@ faults:
 criteria:
   - {name: both_injected, metric: faults_injected, op: ">=", limit: 2}
   - {name: both_detected, metric: faults_detected, op: ">=", limit: 2}
-  - {name: detected_within_5s, metric: fault_detection_latency_max_s, op: "<=", limit: 5.0}
+  - {name: detected_within_1s, metric: fault_detection_latency_max_s, op: "<=", limit: 1.0}
   - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
   - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}

@@ -2,6 +2,16 @@ add_executable(test_damping_law test_damping_law.cpp)
 target_link_libraries(test_damping_law PRIVATE hil::adcs hil::dynamics hil::test_support)
 hil_set_warnings(test_damping_law)
 gtest_discover_tests(test_damping_law PROPERTIES LABELS unit)
+# Wheel FDIR residuals and EMCY isolation against a stepped rotor.
+add_executable(test_wheel_fdir test_wheel_fdir.cpp)
+target_link_libraries(test_wheel_fdir PRIVATE hil::adcs hil::test_support)
+hil_set_warnings(test_wheel_fdir)
+gtest_discover_tests(test_wheel_fdir PROPERTIES LABELS unit)
+# Law fdir: reconfiguration on wheel availability, and its configuration errors.
+add_executable(test_fdir_law test_fdir_law.cpp)
+target_link_libraries(test_fdir_law PRIVATE hil::adcs_laws hil::test_support)
+hil_set_warnings(test_fdir_law)
+gtest_discover_tests(test_fdir_law PROPERTIES LABELS unit)
 add_subdirectory(zhang_hao)
 add_subdirectory(gou_li)
 
@@ -28,3 +38,9 @@ target_link_libraries(test_laws_no_alloc PRIVATE Eigen3::Eigen yaml-cpp hil::bus
   hil::test_alloc_counter)
 hil_set_warnings(test_laws_no_alloc)
 gtest_discover_tests(test_laws_no_alloc PROPERTIES LABELS unit)
+
+# The sensor monitor (gyro and star-tracker fault detection) against a simulated body.
+add_executable(test_sensor_monitor test_sensor_monitor.cpp)
+target_link_libraries(test_sensor_monitor PRIVATE hil::adcs hil::test_support hil::test_alloc_counter)
+hil_set_warnings(test_sensor_monitor)
+gtest_discover_tests(test_sensor_monitor PROPERTIES LABELS unit)

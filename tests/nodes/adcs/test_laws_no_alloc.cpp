@@ -43,6 +43,11 @@ TEST_P(LawNoAlloc, StepsWithoutHeapAfterWarmUp) {
       in.wheel_h_Nms[w] = 0.01 * in.wheel_speed_rad_s[w];
     }
     for (std::size_t j = 0; j < msg::kMaxJoints; ++j) in.joint_angle_rad[j] = 0.01 * std::sin(0.1 * t);
+    // Wheels failing one after the other (only law fdir acts on it): its reconfigurations run
+    // under the same check. Wheels 0 and 1 stay: they are the shipped fdir scenario's pair.
+    if (k == 1000) in.wheel_available[3] = false;
+    if (k == 1500) in.wheel_available[2] = false;
+    if (k == 2000) in.joint_available[0] = false;  // a gimbal lost (law gou_li holds its antenna)
     out = AdcsOutput{};
     law->step(in, out);
     for (double v : out.wheel_torque_Nm) work += std::abs(v);
@@ -62,7 +67,8 @@ TEST_P(LawNoAlloc, StepsWithoutHeapAfterWarmUp) {
 
 INSTANTIATE_TEST_SUITE_P(ShippedScenarios, LawNoAlloc,
                          ::testing::Values("two_wheel_damping", "zhang_hao_damping", "zhang_hao_damping_6jet",
-                                           "zhang_hao_yaw90", "gou_li_tracking", "gou_li_tracking_no_ff"));
+                                           "zhang_hao_yaw90", "gou_li_tracking", "gou_li_tracking_no_ff",
+                                           "faults/wheel_failures_to_underactuated"));
 
 }  // namespace
 }  // namespace hil::adcs
