@@ -162,6 +162,7 @@ int run(node::NodeContext& ctx) {
   speed_tick.fill(-1);
   std::optional<msg::GyroSample> pending;
   uint64_t commands = 0, invalid = 0, waits_timed_out = 0;
+  uint64_t served_tick = 0;  // the newest tick served
   int64_t wait_since = 0;
   std::string last_mode;
   last_mode.reserve(64);  // mode names are short: no heap when the mode changes
@@ -195,9 +196,9 @@ int run(node::NodeContext& ctx) {
     while (attitude.take(a)) {
       att = a;
       have_att = true;
-      // Not before the first tick is served: a restarted flight software first drains the
-      // samples kept for late joiners (the attitude history before any gyro), out of order.
-      if (commands > 0) {
+      // Not before the first tick is served, nor samples older than it: a restarted flight
+      // software first drains the samples kept for late joiners, out of order.
+      if (commands > 0 && a.tick >= served_tick) {
         sensor_monitor.on_attitude(a, node::monotonic_ns());
         publish_sensor_detections();
       }
@@ -282,7 +283,7 @@ int run(node::NodeContext& ctx) {
       }
       pending = g;
       wait_since = node::monotonic_ns();
-      if (commands > 0) {
+      if (commands > 0 && g.tick >= served_tick) {
         sensor_monitor.on_gyro(g, wait_since);
         publish_sensor_detections();
       }
@@ -306,6 +307,7 @@ int run(node::NodeContext& ctx) {
     drain();
     if (!pending) continue;
     const uint64_t k = pending->tick;
+    served_tick = k;
     if (lockstep && !ready(k)) {
       if (node::monotonic_ns() - wait_since < 5'000'000'000) continue;
       ++waits_timed_out;

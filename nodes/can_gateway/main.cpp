@@ -64,10 +64,15 @@ using msg::kTelemetryStale;
 // Lockstep: how long (wall) a device may take to answer the n-th SYNC before its answer counts
 // as lost. Normally the answer is in within a millisecond; 250 ms rides through a loaded
 // two-core machine running several benches at once (seen: over 100 ms), and the first SYNCs,
-// which find every process still warming up, get 2 s.
-constexpr int64_t lockstep_answer_window_ns(uint64_t n) { return n < 2 ? 2'000'000'000 : 250'000'000; }
+// which find every process still warming up, get 2 s. On a slower machine (the vcan tier's
+// emulated VM: ticks of 35 ms, the slowest 400 ms) the window is 4 times the slowest recent
+// tick period, `slow_tick_ns` (a maximum decaying by 1 % per tick).
+constexpr int64_t lockstep_answer_window_ns(uint64_t n, int64_t slow_tick_ns) {
+  return std::max<int64_t>(n < 2 ? 2'000'000'000 : 250'000'000, 4 * slow_tick_ns);
+}
 // Detections the gateway makes itself (besides the master's heartbeat and EMCY events):
-constexpr int64_t kLateHopNs = 50'000'000;   // telemetry_late: a set this long after its SYNC ...
+constexpr int64_t kLateHopNs = 50'000'000;   // telemetry_late: a set this long after its SYNC
+                                             // (or twice the slowest recent tick period) ...
 constexpr int kLateSetsInARow = 3;           // ... so many times in a row
 constexpr uint64_t kRejectedPerWindow = 2;   // frames_rejected: malformed frames of a device per window
 constexpr uint64_t kForeignPerWindow = 20;   // babbling: frames of ids 0x001..0x07F per window
@@ -164,6 +169,7 @@ int run(node::NodeContext& ctx) {
   std::vector<std::atomic<uint64_t>> rejected_by(devices.size());  // malformed frames per device
   for (auto& r : rejected_by) r = 0;
   std::atomic<uint64_t> foreign_rx{0};  // frames of ids 0x001..0x07F
+  std::atomic<int64_t> slow_tick_ns{0};  // decaying maximum of the wall time between SYNCs
   std::vector<int> late_run(bridges.size(), 0);  // sets in a row later than kLateHopNs (tel_mutex)
   std::vector<std::atomic<int64_t>> late_pending(bridges.size());  // [ns] hop of the set that made the run
   for (auto& l : late_pending) l = 0;
@@ -270,7 +276,8 @@ int run(node::NodeContext& ctx) {
             if (n < sync_sent_ns.size()) {
               const int64_t hop = node::monotonic_ns() - sync_sent_ns[n];
               can_hop[bi].add(hop);
-              late_run[bi] = hop > kLateHopNs ? late_run[bi] + 1 : 0;
+              const int64_t late_ns = std::max<int64_t>(kLateHopNs, 2 * slow_tick_ns.load(std::memory_order_relaxed));
+              late_run[bi] = hop > late_ns ? late_run[bi] + 1 : 0;
               if (late_run[bi] == kLateSetsInARow) late_pending[bi] = hop;
             }
             if (n < sync_ticks.size()) {
@@ -773,7 +780,7 @@ int run(node::NodeContext& ctx) {
       };
       uint64_t late = behind();
       if (lockstep && late > 0 && !telemetry_lost[i]) {
-        const int64_t give_up = node::monotonic_ns() + lockstep_answer_window_ns(b.sets());
+        const int64_t give_up = node::monotonic_ns() + lockstep_answer_window_ns(b.sets(), slow_tick_ns.load());
         while ((late = behind()) > 0 && node::monotonic_ns() < give_up && !node::stop_requested()) {
           std::this_thread::sleep_for(std::chrono::microseconds(50));
         }
@@ -811,7 +818,12 @@ int run(node::NodeContext& ctx) {
     }
     {
       std::lock_guard lock(tel_mutex);
-      sync_sent_ns.push_back(node::monotonic_ns());
+      const int64_t now = node::monotonic_ns();
+      if (!sync_sent_ns.empty()) {
+        const int64_t slow = slow_tick_ns.load(std::memory_order_relaxed);
+        slow_tick_ns.store(std::max(now - sync_sent_ns.back(), slow - slow / 100), std::memory_order_relaxed);
+      }
+      sync_sent_ns.push_back(now);
     }
     send(canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u)));
     if (++sync_tx == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
@@ -843,7 +855,7 @@ int run(node::NodeContext& ctx) {
         {
           std::lock_guard lock(tel_mutex);
           n = b.sets();
-          if (n < sync_sent_ns.size() && n < sync_ticks.size() && now - sync_sent_ns[n] > lockstep_answer_window_ns(n)) {
+          if (n < sync_sent_ns.size() && n < sync_ticks.size() && now - sync_sent_ns[n] > lockstep_answer_window_ns(n, slow_tick_ns.load())) {
             publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second, true);
             b.resync(n + 1);
             gave_up = true;
@@ -856,7 +868,7 @@ int run(node::NodeContext& ctx) {
         node::heap::Pause pause;
         fault_event(msg::FaultEventKind::detected, "", b.device().name(), "telemetry_lost",
                     fmt::format("node {}: no answer to SYNC {} within {} ms: its last values published, flagged stale",
-                                b.device().node_id, n, lockstep_answer_window_ns(n) / 1'000'000));
+                                b.device().node_id, n, lockstep_answer_window_ns(n, slow_tick_ns.load()) / 1'000'000));
         spdlog::warn("device {} (node {}): no answer to SYNC {} (heartbeat fine): telemetry published stale",
                      b.device().name(), b.device().node_id, n);
       }

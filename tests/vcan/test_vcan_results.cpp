@@ -52,7 +52,10 @@ const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "no
                                            "loop_heap_allocations_dds",
                                            // The bench's injected RPDOs are detections on vcan0
                                            // only (checked by the bench run's own criteria).
-                                           "fault_detections_unexpected"};
+                                           "fault_detections_unexpected",
+                                           // Detections while the stack goes down follow the
+                                           // order the nodes stop in.
+                                           "fault_detections_at_shutdown"};
 
 // Timing and resource figures (e2e_*, tick_*, stack_*) are wall-clock measurements too.
 bool not_physics(const std::string& key) {

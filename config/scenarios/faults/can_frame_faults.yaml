@@ -1,19 +1,19 @@
 # CAN frame faults on the walking-skeleton spacecraft while it damps its rate with two wheels,
 # injected in the gateway's fault channel (bus/can/fault_channel.hpp):
 #  - 20..23 s: 20 % of rw_x's TPDO1 (0x191, speed and torque) lost on their way to the gateway.
-#    In lockstep the gateway gives a missing answer up 100 ms after its SYNC (the heartbeat is
+#    In lockstep the gateway gives a missing answer up 250 ms after its SYNC (the heartbeat is
 #    fine, so the device is alive: one frame was lost), publishes the tick with the last values
 #    flagged stale and reports telemetry_lost;
-#    The flight software's wheel FDIR then sees the stale speeds as a bearing residual and
-#    isolates rw_x (a detection of its own, on rw_x);
+#    The flight software's wheel FDIR ignores the stale republications (no new measurement);
 #  - 60..90 s: every heartbeat of rw_y (0x712) received with one payload bit flipped: the state
 #    byte is no NMT state any more and the master rejects it (frames_rejected), or it reads as
 #    another state (a change of state), and with no valid heartbeat left the consumer times out
 #    (heartbeat_lost). Heartbeats are wall-time (100 ms) and this lockstep run is many times
-#    faster than real time, hence the long window and the detection latency in sim time;
-#  - 40..42 s: rw_y's TPDO1 150 ms late, beyond the 100 ms answer window: telemetry_lost at the
-#    first tick (the tick goes out stale), then each late set counts for a later SYNC
-#    (CANopen numbers no synchronous TPDO) and telemetry_late reports the lateness.
+#    faster than real time, hence the long window and a detection latency in sim time that
+#    follows the machine's speed (16.6 to 24.3 s measured): the limit below (35 s) only asks
+#    for the detection before the run ends;
+#  - 40..42 s: rw_y's TPDO1 150 ms late, within the 250 ms answer window: telemetry_late after
+#    three late sets in a row.
 # The same frames are hit on every run (the rules' streams are seeded by the faults' names).
 scenario: can_frame_faults
 description: skeleton damping with lost, corrupted and late CAN frames
@@ -52,7 +52,7 @@ faults:
 criteria:
   - {name: all_injected, metric: faults_injected, op: ">=", limit: 3}
   - {name: all_detected, metric: faults_detected, op: ">=", limit: 3}
-  - {name: detected_within_25s, metric: fault_detection_latency_max_s, op: "<=", limit: 25.0}
+  - {name: detected_before_the_end, metric: fault_detection_latency_max_s, op: "<=", limit: 35.0}
   - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
   - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
