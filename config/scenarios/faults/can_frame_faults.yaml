@@ -5,13 +5,10 @@
 #    fine, so the device is alive: one frame was lost), publishes the tick with the last values
 #    flagged stale and reports telemetry_lost;
 #    The flight software's wheel FDIR ignores the stale republications (no new measurement);
-#  - 60..90 s: every heartbeat of rw_y (0x712) received with one payload bit flipped: the state
-#    byte is no NMT state any more and the master rejects it (frames_rejected), or it reads as
-#    another state (a change of state), and with no valid heartbeat left the consumer times out
-#    (heartbeat_lost). Heartbeats are wall-time (100 ms) and this lockstep run is many times
-#    faster than real time, hence the long window and a detection latency in sim time that
-#    follows the machine's speed (16.6 to 24.3 s measured): the limit below (35 s) only asks
-#    for the detection before the run ends;
+#  - 60..62 s: every torque command to rw_y (RPDO1, 0x212) sent with 4 payload bits flipped,
+#    behind the CRC (a wire bit error would be caught by it): the drive applies what it decoded,
+#    and the flight software's drive residual (the torque the wheel reports applying against the
+#    one commanded) isolates rw_y. The law here (two-wheel damping) does not reconfigure.
 # A delayed TPDO (can_frame_delay) is left out: CANopen numbers no synchronous TPDO, and a late
 # set can be counted against the wrong SYNC or even be seen as another device's lateness (seen:
 # telemetry_late on rw_x for a delay on rw_y); the delay itself is covered by the fault
@@ -47,12 +44,12 @@ nodes:
 faults:
   - {name: rw_x_tpdo_lost, target: rw_x, kind: can_frame_drop, at_s: 20, until_s: 23,
      params: {fraction: 0.2, ids: [0x191], direction: rx}}
-  - {name: rw_y_hb_corrupt, target: rw_y, kind: can_frame_corrupt, at_s: 60, until_s: 90,
-     params: {bits: 1, ids: [0x712], direction: rx}}
+  - {name: rw_y_cmd_corrupt, target: rw_y, kind: can_frame_corrupt, at_s: 60, until_s: 62,
+     params: {bits: 4, ids: [0x212], direction: tx}}
 criteria:
   - {name: all_injected, metric: faults_injected, op: ">=", limit: 2}
   - {name: all_detected, metric: faults_detected, op: ">=", limit: 2}
-  - {name: detected_before_the_end, metric: fault_detection_latency_max_s, op: "<=", limit: 35.0}
+  - {name: detected_within_1s, metric: fault_detection_latency_max_s, op: "<=", limit: 1.0}
   - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
   - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}
   - {name: no_heap_in_node_loops, metric: loop_heap_allocations, op: "<=", limit: 0}
