@@ -768,9 +768,19 @@ int run(node::NodeContext& ctx) {
     // the next SYNC goes out (CAN follows the tick; the wait is bounded and normally nil, the
     // answer arrives long before the next tick's commands); a device that has not answered
     // within lockstep_answer_window_ns() is lost at this tick. In real time a device is lost once it has
-    // answered none of the last kTelemetryLostSyncs SYNCs.
+    // answered none of the last kTelemetryLostSyncs SYNCs and the oldest of them went out
+    // kTelemetryLostSyncs - 0.5 control periods of wall time ago: SYNCs sent in a burst (a
+    // restarted flight software catching up on the ticks it missed) do not count as silence.
     constexpr uint64_t kTelemetryLostSyncs = 3;
     const bool lockstep = ctx.scenario.time.mode == config::TimeMode::lockstep;
+    const auto silent_ns = static_cast<int64_t>((static_cast<double>(kTelemetryLostSyncs) - 0.5) *
+                                                static_cast<double>(ctx.scenario.time.control_period_ns) /
+                                                ctx.scenario.time.time_scale);
+    auto unanswered_for = [&](const auto& b) {
+      std::lock_guard lock(tel_mutex);
+      const uint64_t n = b.sets();
+      return n < sync_sent_ns.size() ? node::monotonic_ns() - sync_sent_ns[n] : int64_t{0};
+    };
     for (std::size_t i = 0; i < bridges.size(); ++i) {
       auto& b = bridges[i];
       if (!b.has_synchronous_telemetry()) continue;
@@ -785,7 +795,7 @@ int run(node::NodeContext& ctx) {
           std::this_thread::sleep_for(std::chrono::microseconds(50));
         }
       }
-      const bool lost = lockstep ? late > 0 : late >= kTelemetryLostSyncs;
+      const bool lost = lockstep ? late > 0 : late >= kTelemetryLostSyncs && unanswered_for(b) > silent_ns;
       if (lost && !telemetry_lost[i]) {
         telemetry_lost[i] = true;
         node::heap::Pause pause;

@@ -41,7 +41,8 @@ int run(node::NodeContext& ctx) {
   node::CanopenDevice dev(ctx, profile.eds, p.node_id, model);
   model.configure();
 
-  node::TruthFollower truth(*ctx.participant);
+  // Real time: a SYNC waits up to a quarter period (wall) for the plant state of its tick.
+  node::TruthFollower truth(*ctx.participant, std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>(period) / 4.0 / ctx.scenario.time.time_scale)));
   dds::Writer<msg::GimbalEffect> effect(*ctx.participant);
   std::string names;
   for (const auto& n : p.joints) names += (names.empty() ? "" : ", ") + n;

@@ -696,6 +696,7 @@ int run_scenario(const RunOptions& opts) {
   // The fault table: each scenario fault with its injection and the first detection on its
   // device after it (sim time); detections no fault explains are counted apart.
   nlohmann::json fault_table = nlohmann::json::array();
+  nlohmann::json unexplained = nlohmann::json::array();  // detections no injected fault explains
   nlohmann::json fault_events = nlohmann::json::array();
   {
     auto text = [](const auto& a) { return std::string(a.data()); };
@@ -829,6 +830,9 @@ int run_scenario(const RunOptions& opts) {
         ++at_shutdown;
       } else {
         ++unexpected;
+        const auto& e = fault_log[i];
+        unexplained.push_back({{"t_s", static_cast<double>(e.t_ns) * 1e-9}, {"node", text(e.node)},
+                               {"target", text(e.target)}, {"kind", text(e.kind)}, {"message", text(e.message)}});
       }
     }
     metrics["fault_detections_at_shutdown"] = at_shutdown;
@@ -866,6 +870,7 @@ int run_scenario(const RunOptions& opts) {
                          {"nodes", nodes},
                          {"timing", timing},
                          {"faults", fault_table},
+                         {"unexplained_detections", unexplained},
                          {"fault_events", fault_events},
                          {"can", can_spec},
                          {"can_redundant", redundant_spec.empty() ? nlohmann::json(nullptr) : nlohmann::json(redundant_spec)},
@@ -929,6 +934,12 @@ int run_scenario(const RunOptions& opts) {
                     r["detection_latency_wall_s"].get<double>(), r.value("detected_by", std::string()).c_str());
       }
     }
+  }
+  // A false alarm is named, so a failed no_unexplained_alarm says which detector raised it.
+  for (const auto& u : unexplained) {
+    std::printf("  unexplained detection at %.3f s: %s: %s on %s (%s)\n", u["t_s"].get<double>(),
+                u["node"].get<std::string>().c_str(), u["kind"].get<std::string>().c_str(),
+                u["target"].get<std::string>().c_str(), u["message"].get<std::string>().c_str());
   }
   // Where the time went, per node and path (summary.json "timing" has p99.9 and the kinds).
   if (!timing.empty()) std::printf("  timing [us]            %-34s %9s %9s %9s %8s\n", "path", "p50", "p99", "max", "count");

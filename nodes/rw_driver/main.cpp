@@ -29,8 +29,14 @@ int run(node::NodeContext& ctx) {
   rw_driver::ReactionWheelModel model(params, static_cast<double>(period) * 1e-9);
   node::CanopenDevice dev(ctx, profile.eds, p.node_id, model);
   model.configure();
+  if (wi < ctx.scenario.initial.wheel_h_Nms.size() && wheel.inertia_kg_m2 > 0.0) {
+    // h = J (w + a . omega): the speed relative to the body, as the plant reports it.
+    model.set_rotor_speed(ctx.scenario.initial.wheel_h_Nms[wi] / wheel.inertia_kg_m2 -
+                          wheel.axis_B.dot(ctx.scenario.initial.omega_BN_B));
+  }
 
-  node::TruthFollower truth(*ctx.participant);
+  // Real time: a SYNC waits up to a quarter period (wall) for the plant state of its tick.
+  node::TruthFollower truth(*ctx.participant, std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>(period) / 4.0 / ctx.scenario.time.time_scale)));
   dds::Writer<msg::WheelEffect> effect(*ctx.participant);
   ctx.health->publish(msg::NodeState::active, 0, "wheel " + p.wheel);
   spdlog::info("reaction wheel '{}' on node id 0x{:02x} ({}), limits {} N m, {} rad/s, profile {}", p.wheel,
@@ -40,8 +46,11 @@ int run(node::NodeContext& ctx) {
   const int rc = dev.run(
       [&](uint64_t tick) {
         // The tachometer and the bearings see the plant's rotor at this tick.
+        // Before the plant's first state has come (a real-time start on a loaded machine), the
+        // rotor keeps the speed it was set to: the scenario's initial one, not a standstill that
+        // would look like a stall under torque (EMCY 0x7121).
         const auto& t = truth.at(tick, lockstep);
-        model.set_rotor_speed(truth.valid() ? t.wheel_speed_rad_s[wi] : 0.0);
+        if (truth.valid()) model.set_rotor_speed(t.wheel_speed_rad_s[wi]);
       },
       [&](uint64_t tick) {
         msg::WheelEffect e{};
