@@ -50,7 +50,7 @@ QosPtr make_qos(const QosProfile& p) {
   dds_qset_durability_service(q.get(), 0, DDS_HISTORY_KEEP_LAST, p.late_joiner_depth,
                               DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   dds_qset_deadline(q.get(), to_duration(p.deadline));
-  dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, DDS_INFINITY);
+  dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, to_duration(p.liveliness_lease));
   dds_qset_ownership(q.get(), DDS_OWNERSHIP_SHARED);
   dds_qset_destination_order(q.get(), DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
   dds_qset_latency_budget(q.get(), 0);
@@ -285,6 +285,10 @@ Participant::Participant(uint32_t domain_id, const ParticipantOptions& options)
             "create participant on domain " + std::to_string(domain_id))));
 }
 
+dds_return_t Participant::cut_off(std::chrono::nanoseconds duration) const noexcept {
+  return dds_domain_set_deafmute(participant_.get(), true, true, to_duration(duration));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Topics, writers, readers
 
@@ -335,6 +339,19 @@ uint32_t matched_writers(dds_entity_t reader) noexcept {
   dds_subscription_matched_status_t st{};
   if (dds_get_subscription_matched_status(reader, &st) < 0) return 0;
   return st.current_count;
+}
+
+ReaderWatch reader_watch(dds_entity_t reader) noexcept {
+  ReaderWatch w;
+  dds_requested_deadline_missed_status_t d{};
+  if (dds_get_requested_deadline_missed_status(reader, &d) >= 0) w.deadline_missed = d.total_count;
+  dds_liveliness_changed_status_t l{};
+  if (dds_get_liveliness_changed_status(reader, &l) >= 0) {
+    w.writers_alive = static_cast<int32_t>(l.alive_count);
+    w.writers_not_alive = static_cast<int32_t>(l.not_alive_count);
+  }
+  w.writers_matched = matched_writers(reader);
+  return w;
 }
 
 uint64_t lost_samples(dds_entity_t reader) noexcept {

@@ -173,6 +173,11 @@ class Participant {
   int threads_fifo_priority() const noexcept { return domain_.threads_priority(); }
   /// Why the requested thread scheduling is not in effect; empty when it is or none was asked.
   const std::string& threads_refused() const noexcept { return threads_refused_; }
+  /// Cuts this process's domain off the network for `duration` (Cyclone's deaf-mute switch:
+  /// every incoming packet ignored, every outgoing one dropped, both undone by Cyclone itself
+  /// when the time is up). Readers and writers of other processes see it as a node gone silent:
+  /// deadlines missed, liveliness lost, then regained. Returns the DDS retcode.
+  dds_return_t cut_off(std::chrono::nanoseconds duration) const noexcept;
 
  private:
   uint32_t domain_id_;
@@ -185,8 +190,8 @@ enum class Reliability { best_effort, reliable };
 enum class Durability { volatile_, transient_local };
 
 /// The QoS policies set explicitly on both writers and readers (Cyclone's defaults differ
-/// between them, e.g. reliability). Also set on both sides, fixed: liveliness automatic with
-/// infinite lease, shared ownership, destination order by reception timestamp, zero latency
+/// between them, e.g. reliability). Also set on both sides, fixed: liveliness automatic,
+/// shared ownership, destination order by reception timestamp, zero latency
 /// budget. Topic entities use Cyclone's default topic QoS.
 ///
 /// Transient-local: the writer keeps `depth` samples per instance for reliable repair, but
@@ -200,6 +205,9 @@ struct QosProfile {
   std::chrono::nanoseconds deadline = std::chrono::nanoseconds::max();    ///< max() = infinite
   std::chrono::nanoseconds max_blocking{std::chrono::milliseconds(100)};  ///< reliable writes
   int32_t late_joiner_depth = 1;  ///< transient-local: samples/instance a late joiner gets
+  /// Liveliness AUTOMATIC with this lease; max() = infinite. A writer offering a finite lease is
+  /// seen "not alive" by readers requesting one once its participant has sent nothing for it.
+  std::chrono::nanoseconds liveliness_lease = std::chrono::nanoseconds::max();
 
   /// Real-time streams: reliable, keep-last 32, transient-local (late joiners get the newest
   /// sample), infinite deadline, 100 ms max blocking.
@@ -231,7 +239,16 @@ struct WireCodec {
   static dds_return_t take(dds_entity_t reader, Msg& out, bool& valid, int64_t& source_ns) noexcept;
 };
 
+/// What a reader knows about its writers' timeliness, as DDS reports it.
+struct ReaderWatch {
+  uint32_t deadline_missed = 0;  ///< requested-deadline-missed total (instances x periods)
+  int32_t writers_alive = 0;     ///< liveliness-changed alive_count
+  int32_t writers_not_alive = 0; ///< liveliness-changed not_alive_count (matched, lease expired)
+  uint32_t writers_matched = 0;  ///< subscription-matched current_count
+};
+
 namespace detail {
+ReaderWatch reader_watch(dds_entity_t reader) noexcept;
 /// Creates a topic entity (a new one per call; Cyclone shares the underlying topic by name and
 /// type) and a writer/reader on it with `qos`. Throw std::system_error naming the topic.
 Entity create_topic(Participant& p, const dds_topic_descriptor_t* desc, std::string_view name);
@@ -341,6 +358,8 @@ class Reader {
   int64_t last_hop_ns() const noexcept { return last_hop_ns_; }
   /// Samples DDS reported lost or rejected on this reader (sample-lost + sample-rejected).
   uint64_t lost() const noexcept { return detail::lost_samples(reader_.get()); }
+  /// Requested-deadline and liveliness status (see ReaderWatch). Real-time: no allocation.
+  ReaderWatch watch() const noexcept { return detail::reader_watch(reader_.get()); }
   dds_entity_t handle() const noexcept { return reader_.get(); }
 
  private:

@@ -10,6 +10,7 @@
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/loop_timing.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/stream_watch.hpp"
 #include "nodes/common/timing_report.hpp"
 
 using namespace hil;
@@ -30,10 +31,18 @@ int run(node::NodeContext& ctx) {
     reporting.push_back(static_cast<std::size_t>(d->rw_driver.wheel_index));
   }
 
-  dds::Reader<msg::GyroSample> gyro(*ctx.participant);
-  dds::Reader<msg::AttitudeSample> attitude(*ctx.participant);
+  // The sensor streams and the wheel telemetry are watched (stream_watch.hpp): DDS deadline
+  // (sensors, real time) and liveliness tell a silent or cut-off node.
+  dds::Reader<msg::GyroSample> gyro(
+      *ctx.participant, node::watched_qos(dds::TopicTraits<msg::GyroSample>::default_qos(), ctx.scenario, true));
+  dds::Reader<msg::AttitudeSample> attitude(
+      *ctx.participant, node::watched_qos(dds::TopicTraits<msg::AttitudeSample>::default_qos(), ctx.scenario, true));
   dds::Reader<msg::EncoderSample> encoders(*ctx.participant);
-  dds::Reader<msg::WheelTelemetry> wheel_tm(*ctx.participant);
+  dds::Reader<msg::WheelTelemetry> wheel_tm(
+      *ctx.participant, node::watched_qos(dds::TopicTraits<msg::WheelTelemetry>::default_qos(), ctx.scenario, false));
+  // Sim time as the clock master gives it, for stamping what the watch sees between ticks.
+  dds::Reader<msg::SimClock> sim_clock(*ctx.participant);
+  msg::SimClock clock_now{};
   // FDIR, detection: a wheel whose device the gateway reports unhealthy (heartbeat lost, not
   // operational) is not waited for, and its loss and return are FaultEvents.
   dds::Reader<msg::DeviceHealth> device_health(*ctx.participant);
@@ -302,9 +311,56 @@ int run(node::NodeContext& ctx) {
     return true;
   };
 
+  // FDIR, detection: DDS deadline and liveliness of the inputs, targeted at the node that writes
+  // them (a cut-off or hung sensors node, a silent gateway).
+  node::StreamWatch stream_watch;
+  const uint64_t sc_ticks = ctx.scenario.ticks;
+  {
+    const auto sensors_nodes = ctx.scenario.nodes_of(config::NodeType::sensors);
+    const std::string sensors_name = sensors_nodes.empty() ? std::string("sensors") : sensors_nodes.front()->name;
+    stream_watch.add(gyro, "GyroSample", sensors_name);
+    stream_watch.add(attitude, "AttitudeSample", sensors_name);
+    const auto gateways = ctx.scenario.nodes_of(config::NodeType::can_gateway);
+    if (!gateways.empty() && !reporting.empty()) stream_watch.add(wheel_tm, "WheelTelemetry", gateways.front()->name);
+  }
+  const auto deadline_ms = node::watched_deadline(ctx.scenario).count() / 1'000'000;
+  uint64_t dds_detections = 0, dds_deadlines_missed = 0, dds_liveliness_losses = 0;
+  auto on_stream_change = [&](node::StreamWatch::Change c, const node::StreamWatch::Stream& st, double seconds) {
+    node::heap::Pause pause;  // an exceptional event, not the loop's steady state
+    using C = node::StreamWatch::Change;
+    ++dds_detections;
+    if (c == C::deadline_missed) ++dds_deadlines_missed;
+    if (c == C::liveliness_lost) ++dds_liveliness_losses;
+    std::string m;
+    switch (c) {
+      case C::deadline_missed:
+        m = fmt::format("no {} from {} for {} ms (DDS deadline)", st.topic, st.publisher, deadline_ms);
+        break;
+      case C::stream_back:
+        m = fmt::format("{} from {} again after {:.2f} s", st.topic, st.publisher, seconds);
+        break;
+      case C::liveliness_lost:
+        m = fmt::format("{} writer of {} not alive (DDS liveliness, lease {} ms)", st.topic, st.publisher,
+                        node::kWatchedLease.count());
+        break;
+      case C::liveliness_back:
+        m = fmt::format("{} writer of {} alive again after {:.2f} s", st.topic, st.publisher, seconds);
+        break;
+    }
+    fdir_event(msg::FaultEventKind::detected, std::max(clock_now.t_ns, last_t_ns), clock_now.tick, st.publisher,
+               node::StreamWatch::kind(c), m);
+  };
+
   while (!node::stop_requested()) {
     (void)ws.wait(std::chrono::milliseconds(lockstep ? 50 : 100));
     drain();
+    {
+      msg::SimClock c{};
+      while (sim_clock.take(c)) clock_now = c;
+    }
+    // The run's last tick served: the streams stop one by one as the stack goes down.
+    if (served_tick + 1 >= sc_ticks) stream_watch.stop();
+    stream_watch.poll(node::monotonic_ns(), on_stream_change);
     if (!pending) continue;
     const uint64_t k = pending->tick;
     served_tick = k;
@@ -399,6 +455,10 @@ int run(node::NodeContext& ctx) {
   timing.write(ctx.metrics);
   ctx.metrics.counter("commands", static_cast<double>(commands));
   ctx.metrics.counter("wheel_losses_detected", static_cast<double>(wheel_losses));
+  ctx.metrics.counter("dds_stream_detections", static_cast<double>(dds_detections));
+  // Scenario metrics: input streams that missed their DDS deadline / lost their writer's liveliness.
+  ctx.metrics.metric("dds_deadlines_missed", static_cast<double>(dds_deadlines_missed));
+  ctx.metrics.metric("dds_liveliness_losses", static_cast<double>(dds_liveliness_losses));
   // Scenario metrics of the FDIR: units isolated, and whether the law ended in safe mode.
   ctx.metrics.metric("wheels_isolated", static_cast<double>(wheels_isolated));
   ctx.metrics.metric("fdir_mode_changes", static_cast<double>(fdir_mode_changes));

@@ -24,6 +24,7 @@
 #include "nodes/common/faults.hpp"
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/stream_watch.hpp"
 #include "nodes/common/timing_report.hpp"
 
 using namespace hil;
@@ -132,7 +133,10 @@ int run(node::NodeContext& ctx) {
   dds::Reader<msg::WheelCommand> commands(*ctx.participant);
   dds::Reader<msg::ThrusterCommand> thruster_commands(*ctx.participant);
   dds::Reader<msg::GimbalCommand> gimbal_commands(*ctx.participant);
-  dds::Writer<msg::WheelTelemetry> telemetry(*ctx.participant);
+  // Liveliness watched by the flight software (stream_watch.hpp); no deadline: the telemetry
+  // answers the flight software's own commands.
+  dds::Writer<msg::WheelTelemetry> telemetry(
+      *ctx.participant, node::watched_qos(dds::TopicTraits<msg::WheelTelemetry>::default_qos(), ctx.scenario, false));
   dds::Writer<msg::ThrusterTelemetry> thruster_telemetry(*ctx.participant);
   dds::Writer<msg::GimbalTelemetry> gimbal_telemetry(*ctx.participant);
   dds::Writer<msg::WheelEffect> wheel_effect(*ctx.participant);

@@ -9,7 +9,8 @@ target_compile_definitions(hil_config PRIVATE HIL_SOURCE_CONFIG_DIR="${HIL_SOURC
 hil_set_warnings(hil_config)
 
 # What every node process shares: options, logging, stop signals, health, metrics file.
-add_library(hil_node_runtime STATIC node_runtime.cpp realtime.cpp heap_watch.cpp timing_report.cpp)
+add_library(hil_node_runtime STATIC node_runtime.cpp realtime.cpp heap_watch.cpp timing_report.cpp
+  stream_watch.cpp)
 add_library(hil::node_runtime ALIAS hil_node_runtime)
 target_link_libraries(hil_node_runtime PUBLIC hil::config hil::bus_dds spdlog::spdlog
   nlohmann_json::nlohmann_json CLI11::CLI11)

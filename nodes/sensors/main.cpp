@@ -9,6 +9,7 @@
 #include "nodes/common/faults.hpp"
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/node_runtime.hpp"
+#include "nodes/common/stream_watch.hpp"
 #include "nodes/common/timing_report.hpp"
 #include "nodes/sensors/sensor_faults.hpp"
 
@@ -21,8 +22,11 @@ int run(node::NodeContext& ctx) {
   const std::size_t joints = ctx.scenario.spacecraft.joint_count();
   const double period_s = static_cast<double>(ctx.scenario.time.control_period_ns) * 1e-9;
   dds::Reader<msg::TruthState> truth(*ctx.participant);
-  dds::Writer<msg::GyroSample> gyro(*ctx.participant);
-  dds::Writer<msg::AttitudeSample> star_tracker(*ctx.participant);
+  // Watched by the flight software (stream_watch.hpp): a deadline in real time, a liveliness lease.
+  dds::Writer<msg::GyroSample> gyro(
+      *ctx.participant, node::watched_qos(dds::TopicTraits<msg::GyroSample>::default_qos(), ctx.scenario, true));
+  dds::Writer<msg::AttitudeSample> star_tracker(
+      *ctx.participant, node::watched_qos(dds::TopicTraits<msg::AttitudeSample>::default_qos(), ctx.scenario, true));
   std::unique_ptr<dds::Writer<msg::EncoderSample>> encoders;
   if (joints > 0) encoders = std::make_unique<dds::Writer<msg::EncoderSample>>(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);

@@ -12,3 +12,8 @@ add_executable(test_heap_watch test_heap_watch.cpp)
 target_link_libraries(test_heap_watch PRIVATE hil::node_runtime hil::test_support)
 hil_set_warnings(test_heap_watch)
 gtest_discover_tests(test_heap_watch PROPERTIES LABELS unit)
+
+add_executable(test_stream_watch test_stream_watch.cpp)
+target_link_libraries(test_stream_watch PRIVATE hil::node_runtime hil::test_support)
+hil_set_warnings(test_stream_watch)
+gtest_discover_tests(test_stream_watch PROPERTIES LABELS unit)
