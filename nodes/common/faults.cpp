@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -12,6 +13,8 @@
 #include "nodes/common/yaml_reader.hpp"
 
 namespace hil::config {
+
+int dds_cutoff_signal() noexcept { return SIGRTMIN; }
 
 namespace fd = faults_detail;
 

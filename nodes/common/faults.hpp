@@ -39,6 +39,11 @@
 
 namespace hil::config {
 
+/// The signal `hil run` queues to a node for a dds_cutoff fault (sigqueue, value: the cut's
+/// duration in ms). Every node's runtime blocks it before its DDS threads start and takes it on
+/// a thread of its own (nodes/common/node_runtime.cpp), which cuts the node's domain off.
+[[nodiscard]] int dds_cutoff_signal() noexcept;
+
 /// Who injects a fault: the CAN gateway (device and CAN faults), the sensors node (sensor
 /// faults) or the launcher, `hil run` (process faults). Each owner takes the scenario's faults
 /// of its kinds and answers the live FaultCommands of its kinds.

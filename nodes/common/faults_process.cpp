@@ -5,6 +5,12 @@
 // |---|---|---|---|
 // | `process_kill` | node name | — | SIGKILL; what follows is the node's `restart:` policy |
 // | `process_hang` | node name | `duration_s` (0, 60] of wall time | SIGSTOP, then SIGCONT `duration_s` later |
+// | `dds_cutoff` | node name | `duration_s` (0, 60] of wall time | dds_cutoff_signal() queued with the duration in ms: the node's runtime cuts its DDS domain off the network (Cyclone's deaf-mute) for that long |
+//
+// dds_cutoff is the catalogue's DDS line: the node keeps running, but nothing it writes leaves
+// the process and nothing from the others reaches it, until Cyclone lifts the cut by itself. The
+// node's readers and writers stay; what the others see is a silent node (deadlines missed,
+// liveliness lost, then both back), which the flight software watches (nodes/common/stream_watch.hpp).
 //
 // Both are injected at the first SimClock sample the launcher sees at or after at_s (the
 // launcher watches sim time from outside the tick loop, so the exact tick may vary by a few
@@ -32,7 +38,8 @@ const std::vector<FaultKindInfo>& process_fault_kinds() {
   using O = FaultOwner;
   static const std::vector<FaultKindInfo> kinds{
       {"process_kill", O::launcher, "node process: SIGKILL (then its restart policy)"},
-      {"process_hang", O::launcher, "node process: SIGSTOP for params.duration_s of wall time, then SIGCONT"}};
+      {"process_hang", O::launcher, "node process: SIGSTOP for params.duration_s of wall time, then SIGCONT"},
+      {"dds_cutoff", O::launcher, "node process: cut off from the DDS domain for params.duration_s of wall time"}};
   return kinds;
 }
 
@@ -49,8 +56,8 @@ void resolve_process_fault(FaultSpec& spec, const FaultEntry& e) {
     throw e.entry.at("until_s").error(
         spec.kind == "process_kill"
             ? std::string("process_kill is instantaneous: no until_s (--for); the node's restart policy says what follows")
-            : std::string("process_hang lasts params.duration_s of wall time: no until_s (--for); a stopped node "
-                          "stops sim time in lockstep, so a sim-time end might never come"));
+            : spec.kind + " lasts params.duration_s of wall time: no until_s (--for); a silent node "
+                          "stops sim time in lockstep, so a sim-time end might never come");
   }
   if (spec.kind == "process_kill" && node->type == NodeType::dynamics) {
     throw target.error("process_kill of '" + spec.target + "' refused: the dynamics node is the clock master and "
@@ -77,13 +84,18 @@ void resolve_process_fault(FaultSpec& spec, const FaultEntry& e) {
   if (spec.kind == "process_kill") {
     e.allow({});
     spec.describe = "SIGKILL to " + what;
-  } else {  // process_hang
+  } else {  // process_hang, dds_cutoff
     e.allow({"duration_s"});
     const double d = e.required(spec.kind, "duration_s", 0.0, 60.0, true, false, " s");
     spec.num["duration_s"] = d;
     char buf[48];
-    std::snprintf(buf, sizeof buf, " for %g s wall, then SIGCONT", d);
-    spec.describe = "SIGSTOP to " + what + buf;
+    if (spec.kind == "process_hang") {
+      std::snprintf(buf, sizeof buf, " for %g s wall, then SIGCONT", d);
+      spec.describe = "SIGSTOP to " + what + buf;
+    } else {
+      std::snprintf(buf, sizeof buf, " for %g s wall", d);
+      spec.describe = "DDS cut-off of " + what + buf;
+    }
   }
 }
 

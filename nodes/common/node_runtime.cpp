@@ -13,6 +13,7 @@
 #include <map>
 #include <thread>
 
+#include "nodes/common/faults.hpp"
 #include "nodes/common/heap_watch.hpp"
 #include "nodes/common/yaml_reader.hpp"
 
@@ -90,6 +91,56 @@ void MetricsFile::write(const NodeOptions& opts, const char* type) const {
   if (!out) spdlog::error("cannot write metrics file {}", file.string());
 }
 
+namespace {
+
+// The DDS cut-off fault (faults_process.cpp): `hil run` queues dds_cutoff_signal() with the
+// cut's duration in ms. The signal is blocked in every thread (the mask is set before Cyclone
+// starts its threads, which inherit it) and taken here, where it is safe to call into Cyclone.
+void block_cutoff_signal() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, config::dds_cutoff_signal());
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+class CutOffListener {
+ public:
+  explicit CutOffListener(const dds::Participant& p) : thread_([this, &p] { run(p); }) {}
+  ~CutOffListener() {
+    done_.store(true);
+    thread_.join();
+  }
+  CutOffListener(const CutOffListener&) = delete;
+  CutOffListener& operator=(const CutOffListener&) = delete;
+
+ private:
+  void run(const dds::Participant& p) {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, config::dds_cutoff_signal());
+    const timespec poll{0, 100'000'000};
+    while (!done_.load()) {
+      siginfo_t info{};
+      if (sigtimedwait(&set, &info, &poll) < 0) continue;
+      const int ms = info.si_code == SI_QUEUE ? info.si_value.sival_int : 0;
+      if (ms <= 0 || ms > 600'000) {
+        spdlog::warn("DDS cut-off signal from pid {} without a valid duration ({} ms): ignored", info.si_pid, ms);
+        continue;
+      }
+      const dds_return_t rc = p.cut_off(std::chrono::milliseconds(ms));
+      if (rc < 0) {
+        spdlog::error("DDS cut-off for {} ms failed: {}", ms, dds_strretcode(rc));
+      } else {
+        spdlog::warn("cut off from the DDS domain for {} ms (fault injected by pid {})", ms, info.si_pid);
+      }
+    }
+  }
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
 int run_node(int argc, char** argv, config::NodeType type,
              const std::function<int(NodeContext&)>& body) {
   NodeContext ctx;
@@ -114,6 +165,7 @@ int run_node(int argc, char** argv, config::NodeType type,
   }
   setup_logging(ctx.opts.name, ctx.opts.log_level);
   install_stop_handlers();
+  block_cutoff_signal();
 
   try {
     ctx.scenario = config::load_scenario(ctx.opts.scenario);
@@ -156,6 +208,7 @@ int run_node(int argc, char** argv, config::NodeType type,
     ctx.metrics.counter("dds_threads_priority", ctx.participant->threads_fifo_priority());
     ctx.health = std::make_unique<HealthReporter>(*ctx.participant, ctx.opts.name);
     ctx.health->publish(msg::NodeState::inactive, 0, "configured");
+    const CutOffListener cut_off(*ctx.participant);  // joined before the participant goes
     rc = body(ctx);
   } catch (const config::ConfigError& e) {
     spdlog::error("{}", e.what());

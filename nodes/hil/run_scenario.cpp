@@ -26,6 +26,20 @@ namespace hil::launcher {
 
 namespace {
 
+// Whether process `pid` blocks signal `sig` (its SigBlk mask in /proc/PID/status). Any thread
+// will do: the main thread's mask is the one /proc shows, and the node runtime sets it there
+// before it starts any other thread.
+bool signal_blocked(pid_t pid, int sig) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("SigBlk:", 0) != 0) continue;
+    const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+    return ((mask >> (sig - 1)) & 1ULL) != 0;
+  }
+  return false;
+}
+
 std::atomic<int> g_interrupt{0};
 /// The launcher's name in the FaultEvents it publishes (process faults, restarts).
 constexpr const char* kLauncherNode = "hil run";
@@ -445,6 +459,30 @@ int run_scenario(const RunOptions& opts) {
       return;
     }
     const bool kill = f.kind == "process_kill";
+    if (f.kind == "dds_cutoff") {
+      // Queued to the node's runtime, which cuts its own domain off (faults_process.cpp). Only
+      // once the node blocks the signal: its default action would end the process.
+      const int sig = config::dds_cutoff_signal();
+      if (!signal_blocked(*pid, sig)) {
+        launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind,
+                       "node " + f.target + " is not ready for a DDS cut-off yet (still starting)");
+        return;
+      }
+      sigval v{};
+      v.sival_int = static_cast<int>(f.num.at("duration_s") * 1000.0 + 0.5);
+      if (sigqueue(*pid, sig, v) != 0) {
+        launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind,
+                       "sigqueue(2) failed: " + std::string(std::strerror(errno)));
+        return;
+      }
+      pf.state = 1;
+      pf.resume_at = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                              std::chrono::duration<double>(f.num.at("duration_s")));
+      std::fprintf(stderr, "%shil run: fault %s at t = %.2f s: %s (pid %d)\n", nl, f.name.c_str(), sim_s(),
+                   f.describe.c_str(), static_cast<int>(*pid));
+      launcher_event(msg::FaultEventKind::injected, f.name, f.target, f.kind, f.describe);
+      return;
+    }
     if (!sup.signal(f.target, kill ? SIGKILL : SIGSTOP)) {
       launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind, "kill(2) failed: " + std::string(std::strerror(errno)));
       return;
@@ -548,6 +586,13 @@ int run_scenario(const RunOptions& opts) {
       if (pf.state != 1 || SteadyClock::now() < pf.resume_at) continue;
       pf.state = 2;
       const auto& f = pf.spec;
+      if (f.kind == "dds_cutoff") {  // Cyclone lifts the cut by itself, in the node
+        std::fprintf(stderr, "%shil run: fault %s cleared at t = %.2f s: %s back on the DDS domain\n", nl,
+                     f.name.c_str(), sim_s(), f.target.c_str());
+        launcher_event(msg::FaultEventKind::cleared, f.name, f.target, f.kind,
+                       fmt::format("cut-off over after {:g} s", f.num.at("duration_s")));
+        continue;
+      }
       const bool ok = sup.signal(f.target, SIGCONT);
       std::fprintf(stderr, "%shil run: fault %s cleared at t = %.2f s: SIGCONT to %s\n", nl, f.name.c_str(), sim_s(),
                    f.target.c_str());

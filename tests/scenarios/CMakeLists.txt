@@ -31,6 +31,8 @@ set(HIL_FAULT_SCENARIOS
   star_tracker_blinding
   wheel_failures_to_underactuated
   gimbal_jammed
+  dds_cutoff
+  dds_cutoff_lockstep
 )
 foreach(s IN LISTS HIL_FAULT_SCENARIOS)
   add_test(NAME scenario.faults.${s}
@@ -66,3 +68,26 @@ add_test(NAME scenario.gou_li_feedforward_gain
 set_tests_properties(scenario.gou_li_feedforward_gain PROPERTIES LABELS scenario
   DEPENDS "scenario.gou_li_tracking;scenario.gou_li_tracking_no_ff"
   PASS_REGULAR_EXPRESSION "max_tracking_error_deg ratio gou_li_tracking_no_ff / gou_li_tracking")
+
+# A DDS cut-off in lockstep stops sim time and nothing else: dds_cutoff_lockstep's plant
+# trajectory must be bit-identical to the same scenario without its fault (generated here from
+# it: the faults block and the fault criteria dropped).
+file(READ ${HIL_SOURCE_DIR}/config/scenarios/faults/dds_cutoff_lockstep.yaml cutoff_text)
+string(REGEX REPLACE "\nfaults:\n(  - [^\n]*\n)+" "\n" cutoff_text "${cutoff_text}")
+string(REGEX REPLACE "  - .name: (injected|detected|detected_within_1s|liveliness_lost|no_unexplained_alarm),[^\n]*\n" ""
+       cutoff_text "${cutoff_text}")
+string(REPLACE "../../spacecraft/" "${HIL_SOURCE_DIR}/config/spacecraft/" cutoff_text "${cutoff_text}")
+string(REPLACE "scenario: dds_cutoff_lockstep" "scenario: dds_cutoff_lockstep_nominal" cutoff_text "${cutoff_text}")
+file(WRITE ${CMAKE_BINARY_DIR}/scenario-runs/dds_cutoff_lockstep_nominal.yaml "${cutoff_text}")
+math(EXPR domain "${domain} + 1")
+add_test(NAME scenario.faults.dds_cutoff_lockstep_nominal
+  COMMAND hil run ${CMAKE_BINARY_DIR}/scenario-runs/dds_cutoff_lockstep_nominal.yaml
+          --out ${CMAKE_BINARY_DIR}/scenario-runs/faults/dds_cutoff_lockstep_nominal --domain ${domain}
+          --no-progress --no-plots)
+set_tests_properties(scenario.faults.dds_cutoff_lockstep_nominal PROPERTIES LABELS "scenario;faults" TIMEOUT 600)
+add_test(NAME scenario.faults.dds_cutoff_lockstep_changes_nothing
+  COMMAND ${CMAKE_COMMAND} -E compare_files
+          ${CMAKE_BINARY_DIR}/scenario-runs/faults/dds_cutoff_lockstep/truth.csv
+          ${CMAKE_BINARY_DIR}/scenario-runs/faults/dds_cutoff_lockstep_nominal/truth.csv)
+set_tests_properties(scenario.faults.dds_cutoff_lockstep_changes_nothing PROPERTIES LABELS "scenario;faults"
+  DEPENDS "scenario.faults.dds_cutoff_lockstep;scenario.faults.dds_cutoff_lockstep_nominal")

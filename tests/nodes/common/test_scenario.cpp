@@ -396,6 +396,13 @@ TEST(Scenario, ProcessFaultsAndRestartPolicies) {
   EXPECT_DOUBLE_EQ(rw.delay_s, 0.25);
   EXPECT_EQ(s.node("rw-x")->restart.policy, hil::config::RestartPolicy::When::never);  // the default
 
+  // The DDS cut-off: the launcher's, on any node, for a wall-time duration.
+  const auto cut = hil::config::parse_fault_command(s, "cut", "can-gateway", "dds_cutoff", "{duration_s: 2.5}", 3.0, 0.0);
+  EXPECT_EQ(cut.owner, hil::config::FaultOwner::launcher);
+  EXPECT_EQ(cut.device, "can-gateway");
+  EXPECT_DOUBLE_EQ(cut.num.at("duration_s"), 2.5);
+  EXPECT_NE(cut.describe.find("DDS cut-off of can-gateway"), std::string::npos) << cut.describe;
+
   // A live command is checked the same way; --for is refused with the reason.
   const auto live = hil::config::parse_fault_command(s, "live", "adcs", "process_kill", "", 3.0, 0.0);
   EXPECT_EQ(live.device, "adcs");
@@ -440,6 +447,14 @@ INSTANTIATE_TEST_SUITE_P(
                 "process_hang needs params.duration_s"},
         BadCase{"hang_duration_range", with_faults("  - {name: f, target: adcs, kind: process_hang, at_s: 1, params: {duration_s: 0}}\n"),
                 "duration_s must be in (0, 60] s"},
+        BadCase{"cutoff_until", with_faults("  - {name: f, target: sensors, kind: dds_cutoff, at_s: 1, until_s: 2, params: {duration_s: 1}}\n"),
+                "dds_cutoff lasts params.duration_s of wall time: no until_s"},
+        BadCase{"cutoff_duration_missing", with_faults("  - {name: f, target: sensors, kind: dds_cutoff, at_s: 1}\n"),
+                "dds_cutoff needs params.duration_s"},
+        BadCase{"cutoff_duration_range", with_faults("  - {name: f, target: sensors, kind: dds_cutoff, at_s: 1, params: {duration_s: 61}}\n"),
+                "duration_s must be in (0, 60] s"},
+        BadCase{"cutoff_unknown_node", with_faults("  - {name: f, target: gyro, kind: dds_cutoff, at_s: 1, params: {duration_s: 1}}\n"),
+                "no node 'gyro' (nodes: dynamics, sensors, adcs, can-gateway, rw-x, rw-y)"},
         BadCase{"restart_policy", with_restart("{policy: sometimes}"),
                 "unknown restart policy 'sometimes' (known: never, on_failure)"},
         BadCase{"restart_policy_missing", with_restart("{max_restarts: 2}"), "missing required key 'nodes[4].restart.policy'"},
