@@ -75,6 +75,9 @@ struct ThrusterCommand {
   uint64_t tick = 0;
   uint8_t count = 0;
   std::array<double, kMaxThrusters> on_time_s{};  ///< [s] 0 .. control period
+  /// FDIR isolation: bit i asks the CAN gateway to shut the latch valve that feeds thruster i
+  /// (the whole valve bank behind it). Latched by the gateway: once shut, it stays shut.
+  uint8_t isolate_mask = 0;
   bool operator==(const ThrusterCommand&) const = default;
 };
 

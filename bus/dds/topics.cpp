@@ -185,12 +185,14 @@ void to_wire(const msg::ThrusterCommand& m, hil_msgs_ThrusterCommand& w) {
   w.tick = m.tick;
   w.count = m.count;
   to_c_array(m.on_time_s, w.on_time_s);
+  w.isolate_mask = m.isolate_mask;
 }
 void from_wire(const hil_msgs_ThrusterCommand& w, msg::ThrusterCommand& m) {
   m.t_ns = w.t_ns;
   m.tick = w.tick;
   m.count = w.count;
   from_c_array(w.on_time_s, m.on_time_s);
+  m.isolate_mask = w.isolate_mask;
 }
 
 void to_wire(const msg::ThrusterEffect& m, hil_msgs_ThrusterEffect& w) {

@@ -1,5 +1,5 @@
 # Flight software: control laws (library, tested alone) and the hil-adcs node.
-add_library(hil_adcs STATIC damping_law.cpp wheel_fdir.cpp)
+add_library(hil_adcs STATIC damping_law.cpp wheel_fdir.cpp jet_fdir.cpp)
 add_library(hil::adcs ALIAS hil_adcs)
 target_include_directories(hil_adcs PUBLIC ${HIL_SOURCE_DIR})
 target_link_libraries(hil_adcs PUBLIC Eigen3::Eigen)

@@ -42,6 +42,12 @@ struct AdcsInput {
     a.fill(true);
     return a;
   }();
+  /// Jets the flight software's FDIR lets the law fire (not isolated; their latch open).
+  std::array<bool, msg::kMaxThrusters> jet_available = [] {
+    std::array<bool, msg::kMaxThrusters> a{};
+    a.fill(true);
+    return a;
+  }();
   std::array<double, msg::kMaxJoints> joint_angle_rad{};
   std::array<double, msg::kMaxJoints> joint_rate_rad_s{};
   bool joints_valid = false;

@@ -31,14 +31,42 @@ class TwoWheelDampingLaw final : public ControlLaw {
   std::vector<DampingWheel> wheels_;
 };
 
+/// Seed 001's single jet and its redundant twin, if the spacecraft has one: a later thruster
+/// with the same torque and minimum on-time, normally on another valve bank (its own latch
+/// valve). The law fires the prime jet while the FDIR lets it, else the twin (the same torque:
+/// the sequence does not notice), else nothing.
+struct SingleJet {
+  int prime = -1;
+  int backup = -1;
+  [[nodiscard]] int pick(const AdcsInput& in) const noexcept {
+    if (prime >= 0 && in.jet_available[static_cast<std::size_t>(prime)]) return prime;
+    if (backup >= 0 && in.jet_available[static_cast<std::size_t>(backup)]) return backup;
+    return -1;
+  }
+};
+
+int backup_jet(const config::SpacecraftModel& sc, int prime) {
+  if (prime < 0) return -1;
+  const auto& p = sc.thrusters[static_cast<std::size_t>(prime)];
+  const Eigen::Vector3d tau = p.torque_B_Nm(sc.com_B_m);
+  for (std::size_t i = static_cast<std::size_t>(prime) + 1; i < sc.thrusters.size() && i < msg::kMaxThrusters; ++i) {
+    const auto& t = sc.thrusters[i];
+    if ((t.torque_B_Nm(sc.com_B_m) - tau).norm() <= 1e-9 * std::max(1.0, tau.norm()) &&
+        t.min_on_time_s == p.min_on_time_s) {
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
 /// Seed 001's mode logic (zhang_hao::ZhangHaoController) on a spacecraft with two wheels and
 /// one jet, or six jets for the baseline. Wheel momenta come from the wheels' reported speeds.
 class ZhangHaoLaw final : public ControlLaw {
  public:
   ZhangHaoLaw(const zhang_hao::ZhangHaoParams& p,
-              std::array<int, zhang_hao::kSixJets> six_jet_index, int single_jet_index,
+              std::array<int, zhang_hao::kSixJets> six_jet_index, SingleJet single_jet,
               const config::AdcsParams& a, std::optional<Eigen::Quaterniond> target)
-      : c_(p), six_jet_index_(six_jet_index), single_jet_index_(single_jet_index), sequence_(a.sequence),
+      : c_(p), six_jet_index_(six_jet_index), single_jet_(single_jet), sequence_(a.sequence),
         target_(target) {}
   [[nodiscard]] LawNeeds needs() const noexcept override { return {true, true, false}; }
   void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
@@ -63,7 +91,7 @@ class ZhangHaoLaw final : public ControlLaw {
     const auto o = c_.step(z);
     out.wheel_torque_Nm[0] = o.wheel_torque_Nm[0];
     out.wheel_torque_Nm[1] = o.wheel_torque_Nm[1];
-    if (single_jet_index_ >= 0) out.jet_on_time_s[static_cast<std::size_t>(single_jet_index_)] = o.jet_on_time_s;
+    if (const int j = single_jet_.pick(in); j >= 0) out.jet_on_time_s[static_cast<std::size_t>(j)] = o.jet_on_time_s;
     for (std::size_t j = 0; j < zhang_hao::kSixJets; ++j) {
       if (six_jet_index_[j] >= 0) out.jet_on_time_s[static_cast<std::size_t>(six_jet_index_[j])] = o.six_jet_on_time_s[j];
     }
@@ -73,7 +101,7 @@ class ZhangHaoLaw final : public ControlLaw {
  private:
   zhang_hao::ZhangHaoController c_;
   std::array<int, zhang_hao::kSixJets> six_jet_index_;
-  int single_jet_index_;
+  SingleJet single_jet_;
   std::string sequence_;
   std::optional<Eigen::Quaterniond> target_;
   bool started_ = false;
@@ -149,7 +177,7 @@ std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const conf
   std::array<int, zhang_hao::kSixJets> six{};
   const auto p = zhang_hao_params(s, n, {0, 1}, single, six, where);
   try {
-    return std::make_unique<ZhangHaoLaw>(p, six, single, n.adcs, s.target_q_BN);
+    return std::make_unique<ZhangHaoLaw>(p, six, SingleJet{single, backup_jet(sc, single)}, n.adcs, s.target_q_BN);
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(where + e.what());
   }
@@ -169,8 +197,8 @@ std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const conf
 class FdirLaw final : public ControlLaw {
  public:
   FdirLaw(std::vector<DampingWheel> wheels, const zhang_hao::ZhangHaoParams& p, std::array<std::size_t, 2> pair,
-          int single_jet_index)
-      : wheels_(std::move(wheels)), active_(wheels_.size()), c_(p), pair_(pair), single_jet_index_(single_jet_index) {}
+          SingleJet single_jet)
+      : wheels_(std::move(wheels)), active_(wheels_.size()), c_(p), pair_(pair), single_jet_(single_jet) {}
   [[nodiscard]] LawNeeds needs() const noexcept override { return {true, true, false}; }
   void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
     const double t = static_cast<double>(in.t_ns) * 1e-9;
@@ -203,7 +231,7 @@ class FdirLaw final : public ControlLaw {
     const auto o = c_.step(z);
     out.wheel_torque_Nm[pair_[0]] = o.wheel_torque_Nm[0];
     out.wheel_torque_Nm[pair_[1]] = o.wheel_torque_Nm[1];
-    if (single_jet_index_ >= 0) out.jet_on_time_s[static_cast<std::size_t>(single_jet_index_)] = o.jet_on_time_s;
+    if (const int j = single_jet_.pick(in); j >= 0) out.jet_on_time_s[static_cast<std::size_t>(j)] = o.jet_on_time_s;
   }
   [[nodiscard]] std::string_view mode() const noexcept override {
     if (stage_ == Stage::three_axis) return "three_axis_damping";
@@ -224,7 +252,7 @@ class FdirLaw final : public ControlLaw {
   std::vector<DampingWheel> active_;  ///< scratch, sized at set-up
   zhang_hao::ZhangHaoController c_;
   std::array<std::size_t, 2> pair_;
-  int single_jet_index_;
+  SingleJet single_jet_;
   Stage stage_ = Stage::three_axis;
 };
 
@@ -249,7 +277,7 @@ std::unique_ptr<ControlLaw> make_fdir(const config::Scenario& s, const config::N
     wheels.push_back({sc.wheels[i].axis_B, n.adcs.damping_gain[i], sc.wheels[i].max_torque_Nm});
   }
   try {
-    return std::make_unique<FdirLaw>(std::move(wheels), p, pair, single);
+    return std::make_unique<FdirLaw>(std::move(wheels), p, pair, SingleJet{single, backup_jet(sc, single)});
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(where + e.what());
   }

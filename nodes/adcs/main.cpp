@@ -4,6 +4,7 @@
 // that tick. In lockstep it waits (bounded) until everything the law needs for tick k is in.
 #include <spdlog/spdlog.h>
 
+#include "nodes/adcs/jet_fdir.hpp"
 #include "nodes/adcs/law_factory.hpp"
 #include "nodes/adcs/sensor_monitor.hpp"
 #include "nodes/adcs/wheel_fdir.hpp"
@@ -65,6 +66,49 @@ int run(node::NodeContext& ctx) {
   fdir_params.residual_threshold_Nm = ctx.entry->adcs.fdir_residual_threshold_Nm;
   fdir_params.residual_persistence = ctx.entry->adcs.fdir_residual_persistence;
   adcs::WheelFdir fdir(fdir_params);
+  // Jet FDIR (jet_fdir.hpp): the on-time residual of every jet from its valve bank's telemetry.
+  // A jet that delivers uncommanded impulse has its bank's latch valve shut (ThrusterCommand
+  // isolate_mask, carried out by the gateway), which takes every jet of the bank away.
+  adcs::JetFdirParams jet_fdir_params;
+  jet_fdir_params.jets = n_jets;
+  dds::Reader<msg::ThrusterTelemetry> jet_tm(*ctx.participant);
+  std::array<std::array<double, msg::kMaxThrusters>, 8> jet_commanded{};  // on-times by tick % 8
+  std::array<int64_t, 8> jet_commanded_tick{};
+  jet_commanded_tick.fill(-1);
+  uint8_t isolate_mask = 0;  // latches the flight software asked shut (sent with every command)
+  uint64_t jets_isolated = 0;
+  struct JetBank {
+    std::string device;
+    uint8_t mask = 0;  // its thrusters
+  };
+  std::vector<JetBank> jet_banks;
+  for (const auto* g : ctx.scenario.nodes_of(config::NodeType::can_gateway)) {
+    for (const auto& d : g->gateway.devices) {
+      if (d.kind != config::DeviceKind::thruster_valve) continue;
+      JetBank b{d.name(), 0};
+      for (int t : d.thruster_indices) {
+        if (t >= 0 && t < static_cast<int>(msg::kMaxThrusters)) b.mask = static_cast<uint8_t>(b.mask | (1u << t));
+      }
+      jet_banks.push_back(std::move(b));
+    }
+  }
+  // A jet is isolable when a jet of another bank gives the same torque (jet_fdir.hpp).
+  auto bank_of = [&](std::size_t j) -> const JetBank* {
+    for (const auto& b : jet_banks) {
+      if ((b.mask >> j) & 1u) return &b;
+    }
+    return nullptr;
+  };
+  for (std::size_t j = 0; j < n_jets; ++j) {
+    bool twin = false;
+    const Eigen::Vector3d tau = sc.thrusters[j].torque_B_Nm(sc.com_B_m);
+    for (std::size_t o = 0; o < n_jets; ++o) {
+      if (o == j || bank_of(o) == bank_of(j)) continue;
+      twin = twin || (sc.thrusters[o].torque_B_Nm(sc.com_B_m) - tau).norm() <= 1e-9 * std::max(1.0, tau.norm());
+    }
+    jet_fdir_params.isolable[j] = twin;
+  }
+  adcs::JetFdir jet_fdir(jet_fdir_params);
   uint64_t wheels_isolated = 0, fdir_mode_changes = 0;
   std::array<std::array<double, msg::kMaxWheels>, 4> commanded{};  // wheel torques by tick % 4
   std::array<int64_t, 4> commanded_tick{-1, -1, -1, -1};
@@ -131,6 +175,39 @@ int run(node::NodeContext& ctx) {
     fdir_event(msg::FaultEventKind::reaction, t_ns, tick, dev, "wheel_isolated",
                "wheel " + sc.wheels[w].name + " isolated; wheels left: " + wheels_left() +
                    (reconfigures ? "" : " (law " + ctx.entry->adcs.law + " does not reconfigure)"));
+  };
+  auto on_jet_verdict = [&](adcs::JetVerdict v, std::size_t j, int64_t t_ns, uint64_t tick) {
+    if (v == adcs::JetVerdict::none) return;
+    node::heap::Pause pause;
+    const JetBank* bank = bank_of(j);
+    const std::string dev = bank ? bank->device : sc.thrusters[j].name;
+    const bool more = v == adcs::JetVerdict::more;
+    const bool kept = jet_fdir.available(j);
+    fdir_event(msg::FaultEventKind::detected, t_ns, tick, dev, "jet_on_time_residual",
+               fmt::format("jet {}: {} {:.3f} s over {} periods{}", sc.thrusters[j].name,
+                           more ? "delivered more than commanded by" : "delivered less than commanded by",
+                           std::abs(jet_fdir.last_residual_s(j)), jet_fdir_params.persistence,
+                           kept ? "; kept: no other bank has its torque" : ""));
+    if (kept) return;
+    std::string lost = sc.thrusters[j].name;
+    ++jets_isolated;
+    if (more && bank) {
+      isolate_mask = static_cast<uint8_t>(isolate_mask | bank->mask);
+      for (std::size_t o = 0; o < n_jets; ++o) {
+        if (o != j && ((bank->mask >> o) & 1u) && jet_fdir.available(o)) {
+          jet_fdir.isolate(o);
+          ++jets_isolated;
+          lost += ", " + sc.thrusters[o].name;
+        }
+      }
+    }
+    std::string left;
+    for (std::size_t o = 0; o < n_jets; ++o) {
+      if (jet_fdir.available(o)) left += (left.empty() ? "" : ", ") + sc.thrusters[o].name;
+    }
+    fdir_event(msg::FaultEventKind::reaction, t_ns, tick, dev, more && bank ? "latch_closed" : "jet_isolated",
+               (more && bank ? "latch valve of " + dev + " shut; jets lost: " : "jet isolated: ") + lost +
+                   "; jets left: " + (left.empty() ? std::string("none") : left));
   };
   // Send times of the last wheel commands by tick, for the end-to-end latency.
   constexpr std::size_t kE2eSlots = 64;
@@ -243,6 +320,15 @@ int run(node::NodeContext& ctx) {
         speed[w.wheel] = w.speed_rad_s;
         applied[w.wheel] = w.torque_Nm;
         speed_tick[w.wheel] = static_cast<int64_t>(w.tick);
+      }
+    }
+    msg::ThrusterTelemetry jt{};
+    while (jet_tm.take(jt)) {
+      const auto slot8 = static_cast<std::size_t>(jt.tick % 8);
+      if (jt.thruster < n_jets && jet_commanded_tick[slot8] == static_cast<int64_t>(jt.tick)) {
+        on_jet_verdict(jet_fdir.report(jt.thruster, static_cast<int64_t>(jt.tick), jt.on_time_s,
+                                       jet_commanded[slot8][jt.thruster]),
+                       jt.thruster, jt.t_ns, jt.tick);
       }
     }
     msg::DeviceHealth h{};
@@ -397,6 +483,7 @@ int run(node::NodeContext& ctx) {
     omega_seen[k % 4] = in.omega_BN_B;
     omega_seen_tick[k % 4] = static_cast<int64_t>(k);
     in.joint_available = joint_ok;
+    for (std::size_t j = 0; j < n_jets; ++j) in.jet_available[j] = jet_fdir.available(j);
     in.joint_angle_rad = enc.angle_rad;
     in.joint_rate_rad_s = enc.rate_rad_s;
     in.joints_valid = have_enc && enc.valid;
@@ -437,7 +524,10 @@ int run(node::NodeContext& ctx) {
       c.t_ns = in.t_ns;
       c.tick = k;
       c.count = static_cast<uint8_t>(n_jets);
-      for (std::size_t i = 0; i < n_jets; ++i) c.on_time_s[i] = out.jet_on_time_s[i];
+      for (std::size_t i = 0; i < n_jets; ++i) c.on_time_s[i] = jet_fdir.available(i) ? out.jet_on_time_s[i] : 0.0;
+      c.isolate_mask = isolate_mask;
+      jet_commanded[k % 8] = c.on_time_s;
+      jet_commanded_tick[k % 8] = static_cast<int64_t>(k);
       if (!jet_cmd.write(c)) ctx.health->count_error();
     }
     if (n_joints > 0) {
@@ -461,6 +551,8 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.metric("dds_liveliness_losses", static_cast<double>(dds_liveliness_losses));
   // Scenario metrics of the FDIR: units isolated, and whether the law ended in safe mode.
   ctx.metrics.metric("wheels_isolated", static_cast<double>(wheels_isolated));
+  ctx.metrics.metric("jets_isolated", static_cast<double>(jets_isolated));
+  ctx.metrics.counter("jet_residual_symptoms", static_cast<double>(jet_fdir.symptoms()));
   ctx.metrics.metric("fdir_mode_changes", static_cast<double>(fdir_mode_changes));
   ctx.metrics.metric("gimbals_isolated", static_cast<double>(gimbals_isolated));
   ctx.metrics.metric("safe_mode", last_mode == "safe" ? 1.0 : 0.0);

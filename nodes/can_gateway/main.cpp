@@ -604,6 +604,40 @@ int run(node::NodeContext& ctx) {
     }
   };
   uint64_t faults_injected = 0, fault_writes_failed = 0;
+  // FDIR isolation asked by the flight software (ThrusterCommand::isolate_mask): the latch valve
+  // of each valve bank feeding an isolated thruster is shut by SDO (0x2201 = 0, before the
+  // SYNC, so the bank stops at that tick), once; a bistable latch keeps its position.
+  std::vector<bool> latch_shut(devices.size(), false);
+  uint64_t latches_shut = 0;
+  auto shut_latches = [&](uint8_t mask) {
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      const auto& d = devices[i];
+      if (d.kind != DeviceKind::thruster_valve || latch_shut[i]) continue;
+      bool feeds = false;
+      std::string names;
+      for (std::size_t v = 0; v < d.thruster_indices.size(); ++v) {
+        const int t = d.thruster_indices[v];
+        if (t >= 0 && t < 8 && ((mask >> t) & 1u)) feeds = true;
+      }
+      if (!feeds) continue;
+      node::heap::Pause pause;  // the FDIR acting, not the loop
+      latch_shut[i] = true;     // asked once: a refusal is reported, not retried every tick
+      for (const auto& n : d.thrusters) names += (names.empty() ? "" : ", ") + n;
+      const auto r = link.download(d.node_id, 0x2201, 0, {0x00}, 200);
+      if (r.ok) {
+        ++latches_shut;
+        spdlog::warn("device {} (node {}): latch valve shut on the flight software's request (thrusters {})", d.name(),
+                     d.node_id, names);
+        fault_event(msg::FaultEventKind::reaction, "", d.name(), "latch_shut",
+                    fmt::format("node {}: latch valve shut (0x2201 = 0): thrusters {} unfed", d.node_id, names));
+      } else {
+        ctx.health->count_error();
+        spdlog::error("device {} (node {}): shutting the latch valve failed: {}", d.name(), d.node_id, r.error);
+        fault_event(msg::FaultEventKind::reaction, "", d.name(), "latch_shut",
+                    fmt::format("node {}: shutting the latch valve failed: {}", d.node_id, r.error));
+      }
+    }
+  };
   // CAN faults: frame faults are rules of the fault channel (slot per fault), a babbling node
   // is a channel of its own on the same bus, flooding from a thread (one at a time).
   std::vector<int> can_slot;
@@ -811,6 +845,7 @@ int run(node::NodeContext& ctx) {
       }
     }
     apply_faults(newest);
+    if (have_valves && tc.isolate_mask != 0) shut_latches(tc.isolate_mask);
     for (auto& b : bridges) {
       const auto& d = b.device();
       can_gateway::ChannelCommands cmd{};
@@ -1009,6 +1044,7 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("dds_telemetry_out", static_cast<double>(samples_out));
   ctx.metrics.counter("dropped_commands", static_cast<double>(dropped_commands));
   ctx.metrics.counter("faults_injected", static_cast<double>(faults_injected));
+  ctx.metrics.metric("latches_shut", static_cast<double>(latches_shut));
   ctx.metrics.counter("fault_writes_failed", static_cast<double>(fault_writes_failed));
   ctx.metrics.counter("fault_events", static_cast<double>(fault_events_sent));
   ctx.metrics.counter("fault_commands_rejected", static_cast<double>(fault_commands_rejected));

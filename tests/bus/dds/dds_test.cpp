@@ -163,6 +163,7 @@ void fill(msg::ThrusterCommand& m) {
   m.tick = 26;
   m.count = 6;
   for (std::size_t i = 0; i < msg::kMaxThrusters; ++i) m.on_time_s[i] = 0.01 * static_cast<double>(i);
+  m.isolate_mask = 0xA5;
 }
 void fill(msg::ThrusterEffect& m) {
   m.thruster = 5;

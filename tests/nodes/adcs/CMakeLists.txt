@@ -44,3 +44,8 @@ add_executable(test_sensor_monitor test_sensor_monitor.cpp)
 target_link_libraries(test_sensor_monitor PRIVATE hil::adcs hil::test_support hil::test_alloc_counter)
 hil_set_warnings(test_sensor_monitor)
 gtest_discover_tests(test_sensor_monitor PROPERTIES LABELS unit)
+
+add_executable(test_jet_fdir test_jet_fdir.cpp)
+target_link_libraries(test_jet_fdir PRIVATE hil::adcs hil::test_support)
+hil_set_warnings(test_jet_fdir)
+gtest_discover_tests(test_jet_fdir PROPERTIES LABELS unit)
