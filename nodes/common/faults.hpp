@@ -27,6 +27,7 @@
 /// | `valve_stuck_closed` | valve device (any of its thrusters) | `valves` (thruster names; default: the target) | 0x2203.1 = mask |
 /// | `valve_stuck_open` | as above | as above | 0x2203.2 = mask |
 /// | `valve_degraded` | as above | `valves`, `thrust` [0, 1) of nominal | 0x2203.3 = mask, 0x2203.4 = (1 - thrust) × 1000 |
+/// | `valve_leak` | as above | `valves`, `flow` (0, 1] of the nominal flow | 0x2203.5 = mask, 0x2203.6 = flow × 1000 |
 /// | `gimbal_jammed` | gimbal joint | — | 0x2203.axis = 1 |
 /// | `gimbal_encoder_glitch` | gimbal joint | — | 0x2203.axis = 2 |
 /// | `gimbal_backlash_growth` | gimbal joint | `growth_deg` (0, 1] | 0x2204.axis = growth [1e-6 rad] |

@@ -18,6 +18,7 @@ const std::vector<FaultKindInfo>& device_fault_kinds() {
       {"valve_stuck_closed", O::can_gateway, "thruster valve: stuck closed"},
       {"valve_stuck_open", O::can_gateway, "thruster valve: stuck open (EMCY 0x5000)"},
       {"valve_degraded", O::can_gateway, "thruster valve: params.thrust of nominal"},
+      {"valve_leak", O::can_gateway, "thruster valve: a closed valve lets params.flow of the nominal flow through"},
       {"gimbal_jammed", O::can_gateway, "gimbal motor: axis jammed"},
       {"gimbal_encoder_glitch", O::can_gateway, "gimbal motor: encoder glitches"},
       {"gimbal_backlash_growth", O::can_gateway, "gimbal motor: backlash + params.growth_deg"}};
@@ -99,7 +100,8 @@ void resolve_device_fault(FaultSpec& spec, const FaultEntry& e) {
     spec.device_answers_inject = false;
   } else if (family == "valve") {
     allow(spec.kind == "valve_degraded" ? std::set<std::string>{"valves", "thrust"}
-                                        : std::set<std::string>{"valves"});
+          : spec.kind == "valve_leak"       ? std::set<std::string>{"valves", "flow"}
+                                            : std::set<std::string>{"valves"});
     uint32_t mask = 0;
     if (params && params->has("valves")) {
       for (const auto& v : params->at("valves").elements()) {
@@ -113,7 +115,10 @@ void resolve_device_fault(FaultSpec& spec, const FaultEntry& e) {
     } else {
       mask = 1u << channel;
     }
-    const uint8_t sub = spec.kind == "valve_stuck_closed" ? 1 : spec.kind == "valve_stuck_open" ? 2 : 3;
+    const uint8_t sub = spec.kind == "valve_stuck_closed" ? 1
+                        : spec.kind == "valve_stuck_open" ? 2
+                        : spec.kind == "valve_leak"       ? 5
+                                                          : 3;
     spec.inject = {W{0x2203, sub, mask, 1}};
     spec.clear = {W{0x2203, sub, 0, 1}};
     if (spec.kind == "valve_degraded") {
@@ -121,6 +126,11 @@ void resolve_device_fault(FaultSpec& spec, const FaultEntry& e) {
       const double t = e.number("thrust", 1.0, 0.0, 1.0, false, true, " of nominal");
       spec.inject.push_back(W{0x2203, 4, static_cast<uint32_t>(std::lround((1.0 - t) * 1000.0)), 2});
       spec.clear.push_back(W{0x2203, 4, 0, 2});
+    }
+    if (spec.kind == "valve_leak") {
+      const double fl = e.required(spec.kind, "flow", 0.0, 1.0, true, false, " of the nominal flow");
+      spec.inject.push_back(W{0x2203, 6, static_cast<uint32_t>(std::lround(fl * 1000.0)), 2});
+      spec.clear.push_back(W{0x2203, 6, 0, 2});
     }
   } else {  // gimbal
     const auto axis = static_cast<uint8_t>(channel + 1);

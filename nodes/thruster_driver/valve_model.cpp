@@ -63,15 +63,15 @@ struct Interval {
 
 /// Integrates l over [0, dt) with the poppet open over the (sorted, disjoint) intervals.
 double integrate(double& l, const Interval* open, int n, double u_open, double dt, double tau_rise,
-                 double tau_decay) noexcept {
+                 double tau_decay, double u_closed = 0.0) noexcept {
   double area = 0.0;
   double t = 0.0;
   for (int i = 0; i < n; ++i) {
-    advance(l, 0.0, open[i].begin - t, tau_rise, tau_decay, area);
+    advance(l, u_closed, open[i].begin - t, tau_rise, tau_decay, area);
     advance(l, u_open, open[i].end - open[i].begin, tau_rise, tau_decay, area);
     t = open[i].end;
   }
-  advance(l, 0.0, dt - t, tau_rise, tau_decay, area);
+  advance(l, u_closed, dt - t, tau_rise, tau_decay, area);
   return area;
 }
 
@@ -201,6 +201,8 @@ void ThrusterValveModel::configure() {
   need(kFaultInjection, 2, co::DataType::unsigned8);
   need(kFaultInjection, 3, co::DataType::unsigned8);
   need(kFaultInjection, 4, co::DataType::unsigned16);
+  need(kFaultInjection, 5, co::DataType::unsigned8);
+  need(kFaultInjection, 6, co::DataType::unsigned16);
   need(kPropellant, 0, co::DataType::unsigned32);
   need(kPressure, 0, co::DataType::unsigned32);
   if (node().od().set<uint32_t>(kMinOnTime, 0, us_of(p_.min_on_time_s)) != co::AbortCode::none) {
@@ -219,6 +221,8 @@ void ThrusterValveModel::write_configuration() noexcept {
   (void)od.set<uint8_t>(kFaultInjection, 2, stuck_open_);
   (void)od.set<uint8_t>(kFaultInjection, 3, degraded_);
   (void)od.set<uint16_t>(kFaultInjection, 4, degradation_permille_);
+  (void)od.set<uint8_t>(kFaultInjection, 5, leaking_);
+  (void)od.set<uint16_t>(kFaultInjection, 6, leak_permille_);
 }
 
 void ThrusterValveModel::write_state() noexcept {
@@ -242,6 +246,8 @@ void ThrusterValveModel::read_inputs() noexcept {
   degraded_ = od.get<uint8_t>(kFaultInjection, 3).value_or(0);
   degradation_permille_ =
       std::min<uint16_t>(od.get<uint16_t>(kFaultInjection, 4).value_or(0), 1000);
+  leaking_ = od.get<uint8_t>(kFaultInjection, 5).value_or(0);
+  leak_permille_ = std::min<uint16_t>(od.get<uint16_t>(kFaultInjection, 6).value_or(0), 1000);
 }
 
 double ThrusterValveModel::tank_pressure_Pa() const noexcept {
@@ -346,13 +352,15 @@ void ThrusterValveModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) n
     const uint8_t bit = static_cast<uint8_t>(1u << i);
     expd[i] = integrate(s.level_exp, open, n, scale, dt_, tr, td);
     const double g = (degraded_ & bit) ? 1.0 - degradation_permille_ / 1000.0 : 1.0;
+    // A leak lets the fraction lambda of the nominal flow through a closed poppet.
+    const double leak = (leaking_ & bit) ? scale * leak_permille_ / 1000.0 : 0.0;
     if (stuck_closed_ & bit) {
-      act[i] = integrate(s.level, nullptr, 0, 0.0, dt_, tr, td);
+      act[i] = integrate(s.level, nullptr, 0, 0.0, dt_, tr, td, leak);
     } else if (stuck_open_ & bit) {
       const Interval whole{0.0, dt_};
-      act[i] = integrate(s.level, &whole, 1, scale * g, dt_, tr, td);
+      act[i] = integrate(s.level, &whole, 1, scale * g, dt_, tr, td, leak);
     } else {
-      act[i] = integrate(s.level, open, n, scale * g, dt_, tr, td);
+      act[i] = integrate(s.level, open, n, scale * g, dt_, tr, td, leak);
     }
     const double isp = spec.isp_s > 0.0 ? spec.isp_s : p_.isp_s;
     dm_kg += spec.nozzles * spec.thrust_N * act[i] / (isp * kG0);

@@ -72,8 +72,12 @@
 ///   stuck closed (0x2203 sub1 bit v): the poppet never opens (the carried tail still decays);
 ///   stuck open   (0x2203 sub2 bit v): the poppet is open over the whole window, commanded or
 ///                not (the latch valve and an empty tank still stop the flow);
-///   degraded     (0x2203 sub3 bit v): target scaled by g = 1 - 0x2203 sub4 / 1000.
-///   Stuck closed takes precedence over stuck open; degradation applies on top of either.
+///   degraded     (0x2203 sub3 bit v): target scaled by g = 1 - 0x2203 sub4 / 1000;
+///   leaking      (0x2203 sub5 bit v): while the poppet is closed the target is s * lambda
+///                instead of 0, lambda = 0x2203 sub6 / 1000 (the latch valve and an empty tank
+///                still stop the flow; s as above).
+///   Stuck closed takes precedence over stuck open; degradation applies on top of either, a
+///   leak to the closed parts of the window of any of them.
 /// Fault detection (what a chamber-pressure or valve-current monitor sees): the device runs the
 ///   healthy valve alongside (same command, feed and carry, no fault) and compares its window
 ///   integral I_exp with the real one I_act, with the threshold
@@ -255,6 +259,8 @@ class ThrusterValveModel final : public node::DeviceModel {
   uint8_t more_mask_ = 0;   // valves detected delivering more
   uint8_t stuck_closed_ = 0, stuck_open_ = 0, degraded_ = 0;
   uint16_t degradation_permille_ = 0;
+  uint8_t leaking_ = 0;
+  uint16_t leak_permille_ = 0;
   std::array<uint8_t, 5> emcy_fault_bytes_{};  // manufacturer bytes of the last 0x5000 sent
   bool emcy_depleted_ = false;                 // depletion EMCY active
   bool configured_ = false;

@@ -31,6 +31,8 @@ set(HIL_FAULT_SCENARIOS
   star_tracker_blinding
   wheel_failures_to_underactuated
   gimbal_jammed
+  valve_stuck_open_isolated
+  valve_leak
   dds_cutoff
   dds_cutoff_lockstep
 )

@@ -514,6 +514,29 @@ TEST(ValveModel, DegradedValveScalesThrustAndIsDetectedAboveTheThreshold) {
   EXPECT_EQ(b.model.counters().faults_detected, 2u);
 }
 
+TEST(ValveModel, LeakFlowsThroughAClosedValveUntilTheLatchShuts) {
+  const ValveParams p = physics_params();
+  Bench b(p);
+  ASSERT_EQ(b.sdo_u8(0x2203, 5, 0x01), canopen::AbortCode::none);   // valve 1 leaks
+  ASSERT_EQ(b.sdo_u16(0x2203, 6, 200), canopen::AbortCode::none);  // 20 % of the nominal flow
+  EXPECT_EQ(b.sdo_u16(0x2203, 6, 1001), canopen::AbortCode::value_range);
+  std::vector<can_frame> e;
+  for (int i = 0; i < 5; ++i) {
+    auto got = Bench::emcys(b.sync());  // never commanded
+    e.insert(e.end(), got.begin(), got.end());
+  }
+  // After the chamber's lag, 20 % of a full window per window (the tank barely drained).
+  EXPECT_NEAR(b.model.delivered_on_time_s(0), 0.2 * kDt, 0.2 * kDt * 0.01);
+  ASSERT_EQ(e.size(), 1u) << "flagged once, as delivering more than commanded";
+  EXPECT_TRUE(FrameIs(e[0], kEmcyCob, {0x00, 0x50, 0x01, 0x01, 0x00, 0x01, 0x00, 0x00}));
+  EXPECT_EQ(b.model.delivered_on_time_s(1), 0.0) << "the other valves are untouched";
+  // The latch valve shut: the leak stops once the chamber has emptied.
+  ASSERT_EQ(b.sdo_u8(0x2201, 0, 0), canopen::AbortCode::none);
+  (void)b.sync();
+  (void)b.sync();
+  EXPECT_LT(b.model.delivered_on_time_s(0), 1e-6);
+}
+
 // --- node states --------------------------------------------------------------------------------
 
 TEST(ValveModel, StoppedFiresNothingButTheTailDecays) {
@@ -635,13 +658,15 @@ TEST(ValveModel, EdsHasTheFaultInjectionObject) {
   const canopen::EdsObject* o = eds.find(0x2203);
   ASSERT_NE(o, nullptr);
   EXPECT_EQ(o->type, canopen::ObjectType::record);
-  ASSERT_EQ(o->subs.size(), 5u);
-  for (std::size_t i = 1; i < 5; ++i) {
+  ASSERT_EQ(o->subs.size(), 7u);
+  for (std::size_t i = 1; i < 7; ++i) {
     EXPECT_EQ(o->subs[i].access, canopen::Access::rw) << i;
     EXPECT_FALSE(o->subs[i].pdo_mapping) << i;
   }
-  EXPECT_EQ(o->subs[4].type, canopen::DataType::unsigned16);
-  EXPECT_EQ(o->subs[4].high_limit, "1000");
+  for (std::size_t i : {4u, 6u}) {  // the per-mille values: degradation, leak flow
+    EXPECT_EQ(o->subs[i].type, canopen::DataType::unsigned16) << i;
+    EXPECT_EQ(o->subs[i].high_limit, "1000") << i;
+  }
   // The PDO layouts the gateway relies on are unchanged.
   canopen::ObjectDictionary od = canopen::build_object_dictionary(eds, kId);
   EXPECT_EQ(od.get<uint32_t>(0x1600, 1), 0x20000120u);
