@@ -475,15 +475,7 @@ int run_scenario(const RunOptions& opts) {
                        "sigqueue(2) failed: " + std::string(std::strerror(errno)));
         return;
       }
-      pf.state = 1;
-      pf.resume_at = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                              std::chrono::duration<double>(f.num.at("duration_s")));
-      std::fprintf(stderr, "%shil run: fault %s at t = %.2f s: %s (pid %d)\n", nl, f.name.c_str(), sim_s(),
-                   f.describe.c_str(), static_cast<int>(*pid));
-      launcher_event(msg::FaultEventKind::injected, f.name, f.target, f.kind, f.describe);
-      return;
-    }
-    if (!sup.signal(f.target, kill ? SIGKILL : SIGSTOP)) {
+    } else if (!sup.signal(f.target, kill ? SIGKILL : SIGSTOP)) {
       launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind, "kill(2) failed: " + std::string(std::strerror(errno)));
       return;
     }

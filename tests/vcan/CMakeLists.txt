@@ -8,8 +8,11 @@
 #   vcan.bench_userspace_reference the same scenario on the userspace bus, on the host
 #   vcan.capture_judged_by_tshark  tshark's CANopen dissector on the bench's capture
 #   vcan.bench_*                   the bench's results against the reference (test_vcan_results)
-# Two VM boots in all; the entries that read results depend on them through fixtures, and the
-# VM entries never run at the same time (RESOURCE_LOCK: TCG is CPU-bound).
+#   vcan.devices_and_swap_in, vcan.papers_and_bus_b, vcan.can_fault_scenarios: see below
+# Two VM boots for the bench, one for each later VM entry; the entries that read results
+# depend on them through fixtures, and a VM entry runs alone (RUN_SERIAL: TCG is CPU-bound;
+# sharing the two cores with the suite's scenarios made the emulated runs miss their
+# wall-clock limits and device boot-up timeouts).
 option(HIL_VCAN_TIER "Register the vcan tier's tests (they boot a VM where the kernel lacks vcan)" ON)
 
 add_executable(test_vcan_results test_vcan_results.cpp)
@@ -30,14 +33,14 @@ add_test(NAME vcan.socketcan_channel
   COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --timeout 300 --
           env HIL_REQUIRE_VCAN=1 $<TARGET_FILE:test_socketcan>)
 set_tests_properties(vcan.socketcan_channel PROPERTIES
-  LABELS vcan TIMEOUT 600 RESOURCE_LOCK vcan_vm)
+  LABELS vcan TIMEOUT 600 RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE)
 
 add_test(NAME vcan.bench
   COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --share ${vcan_results} --timeout 900 --
           ${CMAKE_CURRENT_SOURCE_DIR}/bench_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/bench
           ${vcan_scenario})
 set_tests_properties(vcan.bench PROPERTIES
-  LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm FIXTURES_SETUP vcan_bench)
+  LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE FIXTURES_SETUP vcan_bench)
 
 # On the host: the userspace bus (explicit sim: bus, so a host with vcan0 still uses it), on a
 # DDS domain of its own.
@@ -74,7 +77,7 @@ add_test(NAME vcan.devices_and_swap_in
   COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --share ${vcan_results} --timeout 900 --
           ${CMAKE_CURRENT_SOURCE_DIR}/swap_in_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/swap-in)
 set_tests_properties(vcan.devices_and_swap_in PROPERTIES
-  LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm)
+  LABELS vcan TIMEOUT 1200 RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE)
 
 # The papers' scenarios on vcan0, each against the same scenario on the userspace bus (on the
 # host), and the redundant buses A/B on vcan0/vcan1 with bus B nominal. zhang_hao_damping (2000 s
@@ -90,7 +93,19 @@ add_test(NAME vcan.papers_and_bus_b
           ${CMAKE_CURRENT_SOURCE_DIR}/papers_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/papers
           ${vcan_paper_files})
 set_tests_properties(vcan.papers_and_bus_b PROPERTIES
-  LABELS vcan TIMEOUT 1800 RESOURCE_LOCK vcan_vm FIXTURES_SETUP vcan_papers)
+  LABELS vcan TIMEOUT 1800 RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE FIXTURES_SETUP vcan_papers)
+# The CAN fault scenarios on vcan0 (issue: the CAN ones also in the vcan tier): frame drop and
+# corruption through the fault layer on a SocketCAN channel, a device's bus-off, a babbling node.
+set(vcan_can_fault_files)
+foreach(p can_frame_faults can_bus_off)
+  list(APPEND vcan_can_fault_files ${HIL_SOURCE_DIR}/config/scenarios/faults/${p}.yaml)
+endforeach()
+add_test(NAME vcan.can_fault_scenarios
+  COMMAND ${vcan_vm} --build-dir ${CMAKE_BINARY_DIR} --share ${vcan_results} --timeout 1200 --
+          ${CMAKE_CURRENT_SOURCE_DIR}/can_faults_in_vm.sh ${CMAKE_BINARY_DIR} ${vcan_results}/can-faults
+          ${vcan_can_fault_files})
+set_tests_properties(vcan.can_fault_scenarios PROPERTIES LABELS vcan TIMEOUT 1500 RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE)
+
 set(domain 220)
 foreach(p ${vcan_papers})
   add_test(NAME vcan.${p}_userspace_reference

@@ -5,7 +5,9 @@
 # Each SCENARIO runs with --can socketcan:vcan0 into RESULTS/<scenario name>/; then the short
 # skeleton on two redundant buses with bus B nominal (--can socketcan:vcan0 --can-b
 # socketcan:vcan1) into RESULTS/bus_b/, watched by candump on both interfaces. Prints each
-# run's wall time; exit 1 when a run failed, 3 for a missing tool or interface.
+# run's wall time; exit 1 when a run failed, 3 for a missing tool or interface. Each run may
+# take 900 s of wall time: under TCG a lockstep run is slower than real time (gou_li_tracking's
+# 70 s of sim take about 180 s), beyond `hil run`'s default limit of 120 s + 2 x the duration.
 set -u
 build=${1:?usage: papers_in_vm.sh BUILD_DIR RESULTS_DIR SCENARIO...}
 results=${2:?usage: papers_in_vm.sh BUILD_DIR RESULTS_DIR SCENARIO...}
@@ -21,6 +23,7 @@ for scenario in "$@"; do
   name=$(basename "$scenario" .yaml)
   t0=$(date +%s.%N)
   "$build/bin/hil" run "$scenario" --can socketcan:vcan0 --out "$results/$name" --no-progress --no-plots \
+    --timeout 900 \
     >"$results/$name.stdout" 2>"$results/$name.stderr"
   r=$?
   t1=$(date +%s.%N)
