@@ -1,5 +1,7 @@
 #include "bus/canopen/heartbeat.hpp"
 
+#include <algorithm>
+
 #include <stdexcept>
 #include <string>
 
@@ -105,6 +107,14 @@ RxResult HeartbeatConsumer::on_frame(const can_frame& f, int64_t now_ns,
 }
 
 void HeartbeatConsumer::on_tick(int64_t now_ns, HeartbeatEventQueue& events) noexcept {
+  if (stall_guard_ns_ > 0 && last_tick_ns_ > 0 && now_ns - last_tick_ns_ > stall_guard_ns_) {
+    const int64_t unwatched = now_ns - last_tick_ns_;
+    ++stalls_;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (entries_[i].monitoring) entries_[i].last_ns = std::min(now_ns, entries_[i].last_ns + unwatched);
+    }
+  }
+  last_tick_ns_ = now_ns;
   for (std::size_t i = 0; i < n_; ++i) {
     Entry& e = entries_[i];
     if (!e.monitoring || e.timed_out || e.consumer_ms == 0) continue;

@@ -91,6 +91,12 @@ class HeartbeatConsumer {
 
   /// Reports timeouts that have occurred by `now_ns`.
   void on_tick(int64_t now_ns, HeartbeatEventQueue& events) noexcept;
+  /// Stall guard, off (0) by default: when on_tick() comes more than `gap_ns` after the
+  /// previous one, the consumer itself was not running (a stalled or starved host, an emulated
+  /// machine frozen for a moment) and cannot tell silence over the span it did not watch: every
+  /// deadline moves by that span instead of expiring at once. Counted in stalls().
+  void set_stall_guard(int64_t gap_ns) noexcept { stall_guard_ns_ = gap_ns; }
+  [[nodiscard]] uint64_t stalls() const noexcept { return stalls_; }
 
   /// Last known state of `node_id`; nullopt when untracked or nothing received yet.
   [[nodiscard]] std::optional<NmtState> state(uint8_t node_id) const noexcept;
@@ -115,6 +121,9 @@ class HeartbeatConsumer {
   std::vector<Entry> entries_;
   std::size_t n_ = 0;
   uint64_t timeouts_ = 0;
+  int64_t stall_guard_ns_ = 0;
+  int64_t last_tick_ns_ = 0;
+  uint64_t stalls_ = 0;
 };
 
 /// Value of a 0x1016 sub-object: (node id << 16) | consumer time [ms].

@@ -82,6 +82,9 @@ class Master {
   [[nodiscard]] RxResult on_frame(const can_frame& f, int64_t now_ns) noexcept;
   /// Heartbeat deadlines, SDO timeouts, SYNC and own heartbeat schedules.
   void on_tick(int64_t now_ns) noexcept;
+  /// The heartbeat consumer's stall guard (HeartbeatConsumer::set_stall_guard).
+  void set_heartbeat_stall_guard(int64_t gap_ns) noexcept { consumer_.set_stall_guard(gap_ns); }
+  [[nodiscard]] uint64_t heartbeat_stalls() const noexcept { return consumer_.stalls(); }
 
   /// Last known NMT state of a slave (nullopt: unknown node or nothing heard yet).
   [[nodiscard]] std::optional<NmtState> slave_state(uint8_t node_id) const noexcept {

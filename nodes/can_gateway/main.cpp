@@ -127,6 +127,10 @@ int run(node::NodeContext& ctx) {
   mc.max_slaves = std::max<std::size_t>(devices.size(), 1);
   canopen::Master master(mc);
   for (const auto& d : devices) master.add_slave(d.node_id, d.profile.heartbeat_consumer_ms);
+  // The gateway services the master every 5 ms; a gap of 100 ms means the gateway itself did not
+  // run (a frozen emulated machine, a starved host), not that the devices fell silent: the
+  // heartbeat deadlines move by the span it did not watch (counted: heartbeat_stalls).
+  master.set_heartbeat_stall_guard(100'000'000);
   std::atomic<bool> receiving{true};
   can_gateway::MasterLink link(*can, master, [](int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); });
 
@@ -1032,6 +1036,7 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("can_rejected", static_cast<double>(rejected));
   ctx.metrics.counter("syncs_sent", static_cast<double>(sync_tx));
   ctx.metrics.counter("heartbeat_timeouts", static_cast<double>(hb_timeouts));
+  ctx.metrics.counter("heartbeat_stalls", static_cast<double>(master.heartbeat_stalls()));
   ctx.metrics.counter("emcy_received", static_cast<double>(emcy_rx));
   if (redundant) {
     ctx.metrics.counter("redundant_heartbeats_rx", static_cast<double>(redundant_rx));

@@ -74,6 +74,33 @@ TEST(HeartbeatConsumer, TimeoutLatencyFromPushedTimes) {
   EXPECT_EQ(c.timeouts(), 1u);
 }
 
+// The stall guard: a gap between checks longer than the guard is time the consumer did not
+// watch; the deadlines move by it. Steady checks still find a real silence.
+TEST(HeartbeatConsumer, StallGuardIgnoresTheSpanTheConsumerDidNotWatch) {
+  HeartbeatConsumer c(4);
+  HeartbeatEventQueue ev(16);
+  c.add(0x11, 500);
+  c.set_stall_guard(100 * kMs);
+  EXPECT_EQ(c.on_frame(F(0x711, {0x05}), 1000 * kMs, ev), RxResult::handled);
+  (void)events_of(ev);
+  c.on_tick(1005 * kMs, ev);
+  c.on_tick(1640 * kMs, ev);  // frozen for 635 ms: past the 1500 ms deadline, but unwatched
+  EXPECT_TRUE(ev.empty());
+  EXPECT_EQ(c.stalls(), 1u);
+  EXPECT_EQ(c.on_frame(F(0x711, {0x05}), 1645 * kMs, ev), RxResult::handled);  // the queued heartbeat
+  EXPECT_TRUE(events_of(ev).empty());
+  // A real silence, watched every 5 ms, is found 500 ms after the last heartbeat.
+  bool found = false;
+  for (int64_t t = 1650; t <= 2200 && !found; t += 5) {
+    c.on_tick(t * kMs, ev);
+    const auto e = events_of(ev);
+    found = !e.empty() && e[0].kind == HeartbeatEventKind::timeout;
+    if (found) EXPECT_EQ(t, 2150);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(c.stalls(), 1u);
+}
+
 TEST(HeartbeatConsumer, BootUpAndStateChanges) {
   HeartbeatConsumer c(4);
   HeartbeatEventQueue ev(16);
