@@ -33,6 +33,7 @@ namespace hil::can {
 struct RxFrame {
   can_frame frame;
   std::int64_t t_ns;  ///< [ns] receive timestamp, CLOCK_REALTIME (kernel or bus-server stamp)
+  std::uint8_t bus = 0;  ///< which bus of a RedundantChannel it came on (0: the first; else 0)
 };
 
 /// Outcome of a run-time bus operation.

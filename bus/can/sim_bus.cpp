@@ -327,6 +327,10 @@ void SimBusServer::handle_message(std::size_t index, std::span<const std::uint8_
     reject(index, defect);
     return;
   }
+  if (medium_down_.load(std::memory_order_relaxed)) {
+    lost_medium_down_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   const std::int64_t now = clock_ns(CLOCK_MONOTONIC);
   if (options_.wire_timing) {
     Client& c = clients_[index];
@@ -474,6 +478,7 @@ SimBusServer::Stats SimBusServer::stats() const noexcept {
   s.average_load =
       s.span_ns > 0 ? static_cast<double>(s.busy_ns) / static_cast<double>(s.span_ns) : 0.0;
   s.peak_load = peak_load_.load(std::memory_order_relaxed);
+  s.lost_medium_down = lost_medium_down_.load(std::memory_order_relaxed);
   s.max_wait_ns = max_wait_ns_.load(std::memory_order_relaxed);
   return s;
 }

@@ -119,6 +119,13 @@ class SimBusServer {
   /// Calls run_once() with a short timeout until `stop` is true.
   void run(const std::atomic<bool>& stop) noexcept;
 
+  /// The medium itself failing (the fault `can_bus_loss`: a cut harness, a shorted transceiver):
+  /// while down, every frame a client sends is lost before it reaches the wire, as on a SocketCAN
+  /// interface set down; clients stay connected and nothing is reported to them. Async-signal-safe
+  /// (one atomic store), any thread.
+  void set_medium_down(bool down) noexcept { medium_down_.store(down, std::memory_order_relaxed); }
+  [[nodiscard]] bool medium_down() const noexcept { return medium_down_.load(std::memory_order_relaxed); }
+
   struct Stats {
     std::uint64_t frames;             ///< valid frames received and forwarded
     std::uint64_t rejected;           ///< malformed messages discarded
@@ -132,6 +139,7 @@ class SimBusServer {
     double peak_load;                 ///< highest load of one load window [fraction]
     std::int64_t max_wait_ns;         ///< [ns] longest a frame waited for the wire
                                       ///< (accounting only: the wait a real wire would impose)
+    std::uint64_t lost_medium_down;   ///< frames lost while the medium was down
   };
   [[nodiscard]] Stats stats() const noexcept;
   /// Frames forwarded per 11-bit identifier (extended frames not counted here): a bus
@@ -199,6 +207,8 @@ class SimBusServer {
   std::int64_t drop_log_after_ns_ = 0;
   std::uint64_t rejects_unlogged_ = 0;
   std::uint64_t drops_unlogged_ = 0;
+  std::atomic<bool> medium_down_{false};
+  std::atomic<std::uint64_t> lost_medium_down_{0};
 };
 
 /// A client of a SimBusServer; see Channel for the contract. rx_dropped in stats() is the

@@ -18,6 +18,7 @@
 
 #include "bus/can/channel.hpp"
 #include "bus/can/fault_channel.hpp"
+#include "bus/can/redundant_channel.hpp"
 #include "bus/canopen/sync.hpp"
 #include "nodes/can_gateway/device_bridge.hpp"
 #include "nodes/can_gateway/master_link.hpp"
@@ -72,6 +73,15 @@ constexpr int64_t lockstep_answer_window_ns(uint64_t n, int64_t slow_tick_ns) {
   return std::max<int64_t>(n < 2 ? 2'000'000'000 : 250'000'000, 4 * slow_tick_ns);
 }
 // Detections the gateway makes itself (besides the master's heartbeat and EMCY events):
+// Bus redundancy: the gateway's own node id and heartbeat (on the selected bus only), and what
+// it configures in every device (object 0x2F10, kBusRedundancy): toggle after this long without
+// the gateway's heartbeat on the device's bus, at most so many times. The window is twice the
+// gateway's own detection time (a device's 500 ms heartbeat consumer), so the gateway moves
+// first and the devices follow it, never the other way round.
+constexpr uint8_t kMasterNodeId = 0x01;
+constexpr uint16_t kMasterHeartbeatMs = 100;
+constexpr uint16_t kDeviceToggleWindowMs = 1000;
+constexpr uint8_t kDeviceMaxToggles = 4;
 constexpr int64_t kLateHopNs = 50'000'000;   // telemetry_late: a set this long after its SYNC
                                              // (or twice the slowest recent tick period) ...
 constexpr int kLateSetsInARow = 3;           // ... so many times in a row
@@ -96,7 +106,20 @@ int run(node::NodeContext& ctx) {
   const auto& sc = ctx.scenario.spacecraft;
   // Frame faults (can_frame_drop / delay / corrupt) act in this decorator, on both directions of
   // the gateway's traffic, whatever the backend (fault_channel.hpp).
-  auto can = std::make_unique<can::FaultChannel>(can::open_channel(ctx.opts.can));
+  // With a redundant bus both buses sit under it (bus 0 the nominal, bus 1 the redundant), and
+  // the gateway talks on the selected one (bus switching below).
+  can::RedundantChannel* pair = nullptr;
+  std::unique_ptr<can::Channel> wire = can::open_channel(ctx.opts.can);
+  if (!ctx.opts.can_redundant.empty()) {
+    auto p = std::make_unique<can::RedundantChannel>(std::move(wire), can::open_channel(ctx.opts.can_redundant));
+    pair = p.get();
+    wire = std::move(p);
+  }
+  auto can = std::make_unique<can::FaultChannel>(std::move(wire));
+  // The buses by their scenario letters: bus 0 is the nominal one.
+  const char nominal_letter = ctx.scenario.can.nominal;
+  auto bus_letter = [&](uint8_t i) { return i == 0 ? nominal_letter : (nominal_letter == 'A' ? 'B' : 'A'); };
+  auto bus_target = [&](uint8_t i) { return std::string("bus_") + static_cast<char>(bus_letter(i) - 'A' + 'a'); };
 
   std::vector<can_gateway::DeviceBridge> bridges;
   bridges.reserve(devices.size());
@@ -111,20 +134,21 @@ int run(node::NodeContext& ctx) {
     for (uint32_t id : bridges.back().tpdo_ids()) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
   }
   can->set_filters(filters);
-  // The redundant bus (scenario can.redundant) carries the devices' heartbeats only: heard
-  // there, a device is reachable on both buses.
-  std::unique_ptr<can::Channel> redundant;
-  if (!ctx.opts.can_redundant.empty()) {
-    redundant = can::open_channel(ctx.opts.can_redundant);
-    const can_filter hb[] = {{0x700, 0x780 | CAN_EFF_FLAG | CAN_RTR_FLAG}};
-    redundant->set_filters(hb);
-  }
+  // On the standby bus only the devices' heartbeats count: heard there, a device is reachable
+  // on both buses; heard there and not on the selected one, the selected bus is lost.
   std::vector<std::atomic<int64_t>> redundant_seen_ns(devices.size());
+  std::vector<std::atomic<int>> standby_beats(devices.size());  // since the last one on the selected bus
   for (auto& t : redundant_seen_ns) t = 0;
+  for (auto& b : standby_beats) b = 0;
   std::atomic<uint64_t> redundant_rx{0};
 
   canopen::MasterConfig mc;
   mc.max_slaves = std::max<std::size_t>(devices.size(), 1);
+  if (pair) {
+    // Its heartbeat, on the selected bus only, is what the devices toggle by (kBusRedundancy).
+    mc.node_id = kMasterNodeId;
+    mc.heartbeat_ms = kMasterHeartbeatMs;
+  }
   canopen::Master master(mc);
   for (const auto& d : devices) master.add_slave(d.node_id, d.profile.heartbeat_consumer_ms);
   // The gateway services the master every 5 ms; a gap of 100 ms means the gateway itself did not
@@ -262,8 +286,21 @@ int run(node::NodeContext& ctx) {
         break;
       }
       if (st != can::Status::ok) continue;
-      ++frames_rx;
       const uint32_t id = rx.frame.can_id & CAN_SFF_MASK;
+      if (pair) {
+        const bool hb = (rx.frame.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) == 0 && (id & 0x780u) == 0x700u;
+        const int di = hb ? device_of_id(id) : -1;
+        if (rx.bus != pair->selected()) {
+          ++redundant_rx;
+          if (di >= 0) {
+            redundant_seen_ns[static_cast<std::size_t>(di)] = node::monotonic_ns();
+            ++standby_beats[static_cast<std::size_t>(di)];
+          }
+          continue;
+        }
+        if (di >= 0) standby_beats[static_cast<std::size_t>(di)] = 0;
+      }
+      ++frames_rx;
       if (id > 0x000 && id < 0x080) {
         ++foreign_rx;
         continue;
@@ -306,27 +343,23 @@ int run(node::NodeContext& ctx) {
       }
     }
   });
-  std::thread redundant_thread;
-  if (redundant) {
-    redundant_thread = std::thread([&] {
-      can::RxFrame rx{};
-      while (receiving && !node::stop_requested()) {
-        if (redundant->receive(rx, 20) != can::Status::ok) continue;
-        ++redundant_rx;
-        const uint32_t id = rx.frame.can_id & CAN_SFF_MASK;
-        for (std::size_t i = 0; i < devices.size(); ++i) {
-          if (id == 0x700u + devices[i].node_id) redundant_seen_ns[i] = node::monotonic_ns();
-        }
-      }
-    });
-  }
   auto stop_rx = [&] {
     receiving = false;
     rx_thread.join();
-    if (redundant_thread.joinable()) redundant_thread.join();
   };
 
   // --- Boot every device -------------------------------------------------------------------
+  // What every device gets at configuration (and again after a reboot): its profile's writes,
+  // and with a redundant bus the gateway's heartbeat to toggle by.
+  std::vector<std::vector<config::SdoWrite>> configure(devices.size());
+  for (std::size_t i = 0; i < devices.size(); ++i) {
+    configure[i] = devices[i].profile.configure;
+    if (!pair) continue;
+    using DT = canopen::DataType;
+    configure[i].push_back({0x1016, 1, static_cast<double>((uint32_t{kMasterNodeId} << 16) | kDeviceToggleWindowMs), DT::unsigned32});
+    configure[i].push_back({config::kBusRedundancyObject, 1, static_cast<double>(kMasterNodeId), DT::unsigned8});
+    configure[i].push_back({config::kBusRedundancyObject, 2, static_cast<double>(kDeviceMaxToggles), DT::unsigned8});
+  }
   std::vector<DeviceState> state(devices.size());
   for (std::size_t i = 0; i < devices.size(); ++i) {
     auto& h = state[i].health;
@@ -352,6 +385,56 @@ int run(node::NodeContext& ctx) {
       ++fault_events_sent;
     }
     else ctx.health->count_error();
+  };
+  // Bus switching (ECSS-E-ST-50-15C style): the selected bus is lost when a device's heartbeat
+  // times out on it while the device goes on beating on the standby bus. The gateway then talks
+  // on the other bus (its own heartbeat with it, which the devices toggle by), once per loss:
+  // the other devices' timeouts on the lost bus are part of it.
+  uint64_t bus_switches = 0, bus_timeouts_absorbed = 0, syncs_repeated = 0;
+  int64_t last_switch_ns = 0;
+  can_frame last_sync{};  // the last SYNC sent (flush), repeated on the new bus after a switch
+  bool any_sync = false;
+  auto switch_bus = [&](const config::GatewayDevice& d, int64_t late_ns) {
+    const int64_t now = node::monotonic_ns();
+    ++bus_timeouts_absorbed;
+    const uint8_t from = pair->selected();
+    if (bus_switches > 0 && now - last_switch_ns < 2 * int64_t{d.profile.heartbeat_consumer_ms} * 1'000'000) {
+      spdlog::info("device {} (node {}): heartbeat missed on the bus just left, {}", d.name(), d.node_id,
+                   pair->bus(from == 0 ? 1 : 0).name());
+      return;
+    }
+    const uint8_t to = from == 0 ? 1 : 0;
+    pair->select(to);
+    ++bus_switches;
+    last_switch_ns = now;
+    const std::string lost = bus_target(from), taken = bus_target(to);
+    // At once on the new bus: the gateway's heartbeat (the devices toggle on hearing it there
+    // while their bus is silent), then the last SYNC again if some device has not answered it,
+    // for it may have gone out on the lost bus. A device that did answer it ignores the repeat
+    // (same counter); one that missed it answers it now.
+    can_frame hb{};
+    hb.can_id = 0x700u + kMasterNodeId;
+    hb.can_dlc = 1;
+    hb.data[0] = static_cast<uint8_t>(canopen::NmtState::operational);
+    (void)can->send(hb);
+    bool unanswered = false;
+    {
+      std::lock_guard lock(tel_mutex);
+      for (const auto& b : bridges) unanswered |= b.has_synchronous_telemetry() && b.sets() < sync_sent_ns.size();
+    }
+    if (any_sync && unanswered) {
+      (void)can->send(last_sync);
+      ++syncs_repeated;
+    }
+    spdlog::warn("bus {} ({}) lost: device {} (node {}) silent on it for {} ms ({:.1f} ms late) but heard on bus {}; "
+                 "switched to bus {} ({})", bus_letter(from), pair->bus(from).name(), d.name(), d.node_id,
+                 d.profile.heartbeat_consumer_ms, static_cast<double>(late_ns) * 1e-6, bus_letter(to), bus_letter(to),
+                 pair->bus(to).name());
+    fault_event(msg::FaultEventKind::detected, "", lost, "bus_lost",
+                fmt::format("bus {}: node {} silent {} ms on it, heard on bus {}", bus_letter(from), d.node_id,
+                            d.profile.heartbeat_consumer_ms, bus_letter(to)));
+    fault_event(msg::FaultEventKind::reaction, "", lost, "bus_switched",
+                fmt::format("traffic and master heartbeat moved to bus {} ({})", bus_letter(to), taken));
   };
   auto handle_events = [&](bool log_boot) {
     canopen::MasterEvent e;
@@ -386,6 +469,11 @@ int run(node::NodeContext& ctx) {
             }
             break;
           case K::timeout:
+            if (!log_boot && pair && standby_beats[static_cast<std::size_t>(i)] >= 2) {
+              // Heard on the standby bus since, and not on this one: the bus, not the device.
+              switch_bus(d, e.heartbeat.late_ns);
+              break;
+            }
             ++hb_timeouts;
             h.heartbeat_ok = false;
             ++h.heartbeat_timeouts;
@@ -431,7 +519,7 @@ int run(node::NodeContext& ctx) {
     }
   };
   auto publish_health = [&] {
-    if (redundant) {
+    if (pair) {
       const int64_t now = node::monotonic_ns();
       for (std::size_t i = 0; i < devices.size(); ++i) {
         const int64_t seen = redundant_seen_ns[i];
@@ -441,8 +529,8 @@ int run(node::NodeContext& ctx) {
           state[i].dirty = true;
           if (!ok && seen != 0) {
             ctx.health->count_warning();
-            spdlog::warn("device {} (node {}): heartbeat lost on the redundant bus {}", devices[i].name(),
-                         devices[i].node_id, redundant->name());
+            spdlog::warn("device {} (node {}): heartbeat lost on the standby bus {}", devices[i].name(),
+                         devices[i].node_id, pair->bus(pair->selected() == 0 ? 1 : 0).name());
           }
         }
       }
@@ -502,11 +590,15 @@ int run(node::NodeContext& ctx) {
                               d.profile.file.string(), d.profile.vendor_id, d.profile.product_code,
                               d.profile.revision ? fmt::format(" revision 0x{:08x}", *d.profile.revision) : ""));
     }
-    for (const auto& w : d.profile.configure) {
+    for (const auto& w : configure[i]) {
       const auto r = link.download(d.node_id, w.index, w.sub, value_bytes(w), to);
       if (!r.ok) {
-        return fail(fmt::format("device {} (node {}): configuring 0x{:04x}sub{} = {} from {}: {}", d.name(),
-                                d.node_id, w.index, w.sub, w.value, d.profile.file.string(), r.error));
+        const bool ours = w.index == 0x1016 || w.index == config::kBusRedundancyObject;
+        return fail(fmt::format("device {} (node {}): configuring 0x{:04x}sub{} = {} {}: {}", d.name(), d.node_id,
+                                w.index, w.sub, w.value,
+                                ours ? "for bus redundancy (can.redundant: the device needs 0x1016 and 0x2F10)"
+                                     : "from " + d.profile.file.string(),
+                                r.error));
       }
     }
     link.send_nmt(canopen::NmtCommand::start, d.node_id, node::monotonic_ns());
@@ -530,7 +622,8 @@ int run(node::NodeContext& ctx) {
 
   ctx.health->publish(msg::NodeState::active, 0, std::to_string(devices.size()) + " devices operational");
   spdlog::info("gateway active on {}{}: {} CANopen devices operational after {:.0f} ms", can->name(),
-               redundant ? " (redundant bus " + redundant->name() + ": heartbeats)" : std::string(),
+               pair ? fmt::format(" (bus {} nominal, bus {} redundant: {})", bus_letter(0), bus_letter(1), pair->bus(1).name())
+                    : std::string(),
                devices.size(), boot_ms);
 
   bool have_wheels = false, have_valves = false, have_gimbals = false;
@@ -770,7 +863,7 @@ int run(node::NodeContext& ctx) {
       node::heap::Pause pause;
       const auto& d = devices[i];
       std::string err;
-      for (const auto& w : d.profile.configure) {
+      for (const auto& w : configure[i]) {
         const auto r = link.download(d.node_id, w.index, w.sub, value_bytes(w), static_cast<int>(d.profile.boot_timeout_ms));
         if (!r.ok) err = fmt::format("configuring 0x{:04x}sub{}: {}", w.index, w.sub, r.error);
       }
@@ -878,7 +971,9 @@ int run(node::NodeContext& ctx) {
       }
       sync_sent_ns.push_back(now);
     }
-    send(canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u)));
+    last_sync = canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u));
+    any_sync = true;
+    send(last_sync);
     if (++sync_tx == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
     have_wc = have_tc = have_gc = false;
   };
@@ -1038,8 +1133,12 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("heartbeat_timeouts", static_cast<double>(hb_timeouts));
   ctx.metrics.counter("heartbeat_stalls", static_cast<double>(master.heartbeat_stalls()));
   ctx.metrics.counter("emcy_received", static_cast<double>(emcy_rx));
-  if (redundant) {
+  if (pair) {
     ctx.metrics.counter("redundant_heartbeats_rx", static_cast<double>(redundant_rx));
+    ctx.metrics.metric("can_bus_switches", static_cast<double>(bus_switches));
+    ctx.metrics.counter("bus_timeouts_absorbed", static_cast<double>(bus_timeouts_absorbed));
+    ctx.metrics.counter("syncs_repeated_after_switch", static_cast<double>(syncs_repeated));
+    ctx.metrics.counter("active_bus_at_end", static_cast<double>(pair->selected()));
     uint64_t reachable = 0;
     for (const auto& st : state) reachable += st.health.redundant_bus_ok ? 1 : 0;
     ctx.metrics.counter("devices_on_redundant_bus", static_cast<double>(reachable));

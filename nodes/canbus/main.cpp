@@ -2,7 +2,8 @@
 //            [--log-level LEVEL]
 // hil-canbus --monitor socketcan:IFACE [--bitrate BPS] [--load-over-s S] [--metrics FILE]
 // Serves the userspace CAN bus NAME until SIGTERM/SIGINT, then writes its counters and the
-// modelled wire's load to FILE. With --monitor it serves nothing: it listens to a SocketCAN
+// modelled wire's load to FILE. SIGUSR1 takes the bus's medium down (every frame is lost, as on
+// a SocketCAN interface set down: the fault can_bus_loss), SIGUSR2 brings it back. With --monitor it serves nothing: it listens to a SocketCAN
 // interface (every frame, as candump does) and writes the same figures for that bus, so both
 // backends report can_bus_load_pct the same way.
 // Exit codes: 0 after a clean stop, 1 if the metrics file cannot be written, 2 for set-up
@@ -32,6 +33,11 @@ static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from
 
 extern "C" void on_stop_signal(int /*signo*/) { g_stop.store(true); }
 
+// The medium's state as the signals ask for it (-1: no request since the last look).
+std::atomic<int> g_medium_request{-1};
+static_assert(std::atomic<int>::is_always_lock_free, "the medium request is set from a signal handler");
+extern "C" void on_medium_signal(int signo) { g_medium_request.store(signo == SIGUSR1 ? 1 : 0); }
+
 void install_stop_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
@@ -39,6 +45,11 @@ void install_stop_handlers() {
   sa.sa_flags = 0;  // no SA_RESTART: epoll_wait returns EINTR and the loop sees the flag at once
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
+  struct sigaction sm {};
+  sm.sa_handler = on_medium_signal;
+  sigemptyset(&sm.sa_mask);
+  sigaction(SIGUSR1, &sm, nullptr);
+  sigaction(SIGUSR2, &sm, nullptr);
 }
 
 }  // namespace
@@ -163,7 +174,18 @@ int main(int argc, char** argv) {
   }
   spdlog::info("userspace CAN bus '{}' ready ({} bit/s, {})", bus, options.bitrate_bps,
                options.wire_timing ? "wire timing" : "wire time accounted only");
-  server->run(g_stop);
+  while (!g_stop.load()) {
+    server->run_once(20);
+    if (const int down = g_medium_request.exchange(-1); down >= 0 && (down == 1) != server->medium_down()) {
+      server->set_medium_down(down == 1);
+      if (down == 1) {
+        spdlog::warn("userspace CAN bus '{}': medium down (SIGUSR1): every frame is lost until SIGUSR2", bus);
+      } else {
+        spdlog::info("userspace CAN bus '{}': medium up again (SIGUSR2); {} frames were lost", bus,
+                     server->stats().lost_medium_down);
+      }
+    }
+  }
 
   const hil::can::SimBusServer::Stats s = server->stats();
   const double load =
@@ -187,6 +209,7 @@ int main(int argc, char** argv) {
          {{"frames", s.frames},
           {"rejected", s.rejected},
           {"dropped", s.dropped},
+          {"lost_medium_down", s.lost_medium_down},
           {"clients_connected", s.clients_connected}}},
         {"frames_by_id", by_id},
         {"wire",

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 
+#include "bus/can/redundant_channel.hpp"
 #include "bus/canopen/eds.hpp"
 #include "bus/canopen/sync.hpp"
 #include "bus/dds/topics.hpp"
@@ -29,11 +31,13 @@ CanopenDevice::CanopenDevice(NodeContext& ctx, const canopen::Eds& eds, uint8_t 
   nc.tx_capacity = 128;
   node_ = std::make_unique<canopen::Node>(canopen::build_object_dictionary(eds, node_id), nc, &model);
   model_.attach(*node_);
-  can_ = can::open_channel(ctx.opts.can);
-  if (!ctx.opts.can_redundant.empty()) {
-    redundant_ = can::open_channel(ctx.opts.can_redundant);
-    const can_filter none[] = {{0x7FF, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG}};  // it only sends
-    redundant_->set_filters(none);
+  if (ctx.opts.can_redundant.empty()) {
+    can_ = can::open_channel(ctx.opts.can);
+  } else {
+    auto pair = std::make_unique<can::RedundantChannel>(can::open_channel(ctx.opts.can),
+                                                        can::open_channel(ctx.opts.can_redundant));
+    pair_ = pair.get();
+    can_ = std::move(pair);
   }
   // NMT, SYNC, the four RPDOs, SDO requests, and every heartbeat (the node may consume them).
   const uint32_t sync_id = node_->od().get<uint32_t>(0x1005, 0).value_or(0x80) & CAN_SFF_MASK;
@@ -60,11 +64,13 @@ void CanopenDevice::drain() noexcept {
       ctx_.health->count_error();
       if (tx_failures_++ < 10) spdlog::warn("CAN send failed for id 0x{:03x}", f.can_id);
     }
-    if (redundant_ && (f.can_id & CAN_SFF_MASK) == 0x700u + node_->node_id()) {
-      if (redundant_->send(f) == can::Status::ok) {
+    if (pair_ && (f.can_id & CAN_SFF_MASK) == 0x700u + node_->node_id()) {
+      // The heartbeat on the other bus too: the master knows the node is reachable there.
+      const uint8_t other = pair_->selected() == 0 ? 1 : 0;
+      if (pair_->send_on(other, f) == can::Status::ok) {
         ++redundant_heartbeats_;
       } else if (tx_failures_++ < 10) {
-        spdlog::warn("heartbeat send failed on the redundant bus {}", redundant_->name());
+        spdlog::warn("heartbeat send failed on the other bus {}", pair_->bus(other).name());
       }
     }
   }
@@ -77,8 +83,9 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   node.boot(monotonic_ns());
   drain();
   spdlog::info("CANopen node {} ({}) booted on {}{}: pre-operational, heartbeat {} ms",
-               node.node_id(), node.device_name(), can_->name(),
-               redundant_ ? " (heartbeat also on the redundant bus " + redundant_->name() + ")" : std::string(),
+               node.node_id(), node.device_name(), pair_ ? pair_->bus(0).name() : can_->name(),
+               pair_ ? " (redundant bus " + pair_->bus(1).name() + ": heartbeats, and the traffic after a toggle)"
+                     : std::string(),
                node.od().get<uint16_t>(0x1017, 0).value_or(0));
 
   uint64_t tick = 0, rejected = 0, mismatches = 0, rx_errors = 0, stopped_syncs = 0;
@@ -161,13 +168,42 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   };
   // One SYNC as a tick: the plant's inputs, the physics (through the node when powered),
   // the effect.
-  auto run_sync = [&](const can_frame& f, int64_t now, bool on) {
+  // Bus redundancy (ECSS-E-ST-50-15C style; object kBusRedundancy, see the header).
+  uint64_t bus_toggles = 0, standby_frames = 0, standby_syncs = 0, self_steps = 0, duplicate_syncs = 0;
+  uint8_t last_answered_counter = 0;  // of the last SYNC processed on the active bus
+  int64_t last_master_hb_ns = 0, redundancy_read_ns = 0, toggle_window_ns = 0;
+  bool master_seen = false;
+  uint8_t master_id = 0, max_toggles = 0;
+  std::optional<dds::Reader<msg::SimClock>> plant_clock;  // lockstep: the tick the plant waits for
+  if (pair_ && ctx_.scenario.time.mode == config::TimeMode::lockstep) plant_clock.emplace(*ctx_.participant);
+  uint64_t plant_tick = 0;
+  int64_t plant_tick_seen_ns = 0;
+  bool plant_known = false;
+  // The bus-redundancy settings the master wrote: its node id, the toggle limit, and the
+  // window (the 0x1016 consumer entry for the master's heartbeat).
+  auto read_redundancy = [&](int64_t now) {
+    redundancy_read_ns = now;
+    master_id = node.od().get<uint8_t>(kBusRedundancy, 1).value_or(0);
+    max_toggles = node.od().get<uint8_t>(kBusRedundancy, 2).value_or(0);
+    toggle_window_ns = 0;
+    const uint8_t n = node.od().get<uint8_t>(0x1016, 0).value_or(0);
+    for (uint8_t i = 1; i <= n && master_id != 0; ++i) {
+      const uint32_t v = node.od().get<uint32_t>(0x1016, i).value_or(0);
+      if (((v >> 16) & 0x7Fu) == master_id && (v & 0xFFFFu) != 0) toggle_window_ns = int64_t{v & 0xFFFFu} * 1'000'000;
+    }
+  };
+  auto run_sync = [&](const can_frame& f, int64_t now, bool on, bool clock_only) {
     const auto counter = canopen::decode_sync(f, sync_id);
     if (!counter) {
       // A malformed SYNC is no tick; the node counts it (and may raise 0x8240).
       ctx_.health->count_warning();
       if (rejected++ < 20) spdlog::warn("malformed SYNC dlc {}", f.can_dlc);
       if (on) (void)node.on_frame(f, now);
+      return;
+    }
+    if (clock_only && !on) return;  // a dead device hears no bus
+    if (pair_ && !clock_only && *counter != 0 && *counter == last_answered_counter) {
+      ++duplicate_syncs;  // the master's repeat after a bus switch of a SYNC this node answered
       return;
     }
     if (rejoined && *counter != 0 && *counter != sync_counter_for_tick(tick)) {
@@ -186,7 +222,12 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       spdlog::warn("SYNC counter {} does not match tick {}", *counter, tick);
     }
     if (before_sync) before_sync(tick);
-    if (on && !update_bus_off(now)) {
+    if (clock_only) {
+      // A SYNC heard on the standby bus: the emulation's clock, not a frame for the node (its
+      // PDOs and SDOs are on the other bus). The model steps with its last setpoints.
+      model_.begin_sync(tick);
+      model_.step(tick, node.state() == canopen::NmtState::operational, now);
+    } else if (on && !update_bus_off(now)) {
       // Off the bus: the SYNC is the emulation's clock, not a frame the node received.
       model_.begin_sync(tick);
       model_.step(tick, node.state() == canopen::NmtState::operational, now);
@@ -199,6 +240,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       }
       model_.begin_sync(tick);
       (void)node.on_frame(f, now);
+      last_answered_counter = *counter;
       if (!model_.synced()) {
         ++stopped_syncs;
         model_.step(tick, false, now);
@@ -216,6 +258,59 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     if (after_sync) after_sync(tick);
     if (++tick == 2) heap::watch_this_thread();  // warmed up: no heap from here on
   };
+  // Lockstep with the node's bus silent (no SYNC, no master heartbeat on it: a lost bus before
+  // the toggle): the plant waits for this device's effect of `tick`, which no SYNC will ask
+  // for. The device steps it by itself, as its own clock would, with its last setpoints.
+  auto self_step = [&](int64_t now) {
+    if (!plant_clock) return;
+    msg::SimClock c{};
+    while (plant_clock->take(c)) {
+      if (!plant_known || c.tick != plant_tick) plant_tick_seen_ns = now;
+      plant_tick = c.tick;
+      plant_known = true;
+    }
+    constexpr int64_t kSilentNs = 300'000'000;
+    if (!plant_known || plant_tick != tick || now - plant_tick_seen_ns < kSilentNs || !master_seen ||
+        now - last_master_hb_ns < kSilentNs) {
+      return;
+    }
+    ++self_steps;
+    rejoined = true;  // the SYNC counter names the tick from here on
+    plant_tick_seen_ns = now;
+    if (before_sync) before_sync(tick);
+    if (power.on()) {
+      model_.begin_sync(tick);
+      model_.step(tick, node.state() == canopen::NmtState::operational, now);
+    } else {
+      power.sync_while_off(tick, now);
+      (void)power.discard_tx();
+    }
+    if (after_sync) after_sync(tick);
+    ++tick;
+  };
+  // The master's heartbeat not heard on the selected bus for the window: the other bus.
+  // Sooner when the master is heard on the standby bus meanwhile: it has moved there.
+  auto maybe_toggle = [&](int64_t now, bool master_on_standby) {
+    if (now - redundancy_read_ns > 100'000'000) read_redundancy(now);
+    if (master_id == 0 || max_toggles == 0 || toggle_window_ns == 0 || !master_seen) return;
+    if (now - last_master_hb_ns <= (master_on_standby ? toggle_window_ns / 4 : toggle_window_ns)) return;
+    const uint8_t count = node.od().get<uint8_t>(kBusRedundancy, 3).value_or(0);
+    if (count >= max_toggles) return;
+    const uint8_t to = pair_->selected() == 0 ? 1 : 0;
+    pair_->select(to);
+    (void)node.od().set<uint8_t>(kBusRedundancy, 3, static_cast<uint8_t>(count + 1));
+    (void)node.od().set<uint8_t>(kBusRedundancy, 4, to);
+    ++bus_toggles;
+    rejoined = true;
+    const int64_t last_toggle_from_ns = last_master_hb_ns;
+    last_master_hb_ns = now;  // the window starts again on the new bus
+    heap::Pause pause;
+    spdlog::warn("CANopen node {}: no heartbeat of the master (node {}) on its bus for {} ms{}: toggled to the {} bus "
+                 "({}), toggle {} of {}", node.node_id(), master_id, (now - last_toggle_from_ns) / 1'000'000,
+                 master_on_standby ? " (heard on the other)" : "", to == 0 ? "nominal" : "redundant",
+                 pair_->bus(to).name(), count + 1, max_toggles);
+  };
+  if (pair_) read_redundancy(monotonic_ns());
   while (!stop_requested()) {
     // While the supply is cut, wake in time for the power-up.
     int timeout_ms = 5;
@@ -238,8 +333,23 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       const can_frame& f = rx.frame;
       const bool is_sync = (f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) == 0 &&
                            (f.can_id & CAN_SFF_MASK) == sync_id;
-      if (is_sync) {
-        run_sync(f, now, on);
+      const bool standby = pair_ != nullptr && rx.bus != pair_->selected();
+      if (!standby && master_id != 0 && (f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_SFF_MASK)) == 0x700u + master_id) {
+        last_master_hb_ns = now;
+        master_seen = true;
+      }
+      if (standby) {
+        if (master_id != 0 && (f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_SFF_MASK)) == 0x700u + master_id) {
+          maybe_toggle(now, true);
+          ++standby_frames;
+        } else if (is_sync) {
+          ++standby_syncs;
+          run_sync(f, now, on, true);
+        } else {
+          ++standby_frames;
+        }
+      } else if (is_sync) {
+        run_sync(f, now, on, false);
       } else if (!on) {
         ++off_frames;  // a dead device hears nothing
       } else if (!update_bus_off(now)) {
@@ -258,6 +368,10 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       ctx_.health->count_error();
     }
     const int64_t t = monotonic_ns();
+    if (pair_) {
+      maybe_toggle(t, false);
+      self_step(t);
+    }
     if (!update_power(t)) {
       (void)power.discard_tx();
     } else if (update_bus_off(t)) {
@@ -284,7 +398,15 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   m.counter("nmt_commands", static_cast<double>(c.nmt_commands));
   m.counter("boot_ups", static_cast<double>(c.boot_ups));
   m.counter("heartbeats_sent", static_cast<double>(c.heartbeats_sent));
-  if (redundant_) m.counter("redundant_heartbeats_sent", static_cast<double>(redundant_heartbeats_));
+  if (pair_) {
+    m.counter("redundant_heartbeats_sent", static_cast<double>(redundant_heartbeats_));
+    m.counter("bus_toggles", static_cast<double>(bus_toggles));
+    m.counter("active_bus_at_end", static_cast<double>(pair_->selected()));
+    m.counter("frames_ignored_on_standby_bus", static_cast<double>(standby_frames));
+    m.counter("syncs_heard_on_standby_bus", static_cast<double>(standby_syncs));
+    m.counter("syncs_missed_self_stepped", static_cast<double>(self_steps));
+    m.counter("duplicate_syncs_ignored", static_cast<double>(duplicate_syncs));
+  }
   m.counter("rpdo_applied", static_cast<double>(p.rpdo_applied));
   m.counter("rpdo_errors", static_cast<double>(p.rpdo_short + p.rpdo_long + p.rpdo_write_errors));
   m.counter("tpdo_sent", static_cast<double>(p.tpdo_sent));

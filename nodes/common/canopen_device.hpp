@@ -39,9 +39,23 @@
 /// testbed's, not a CiA object: a real device would be driven bus-off by error frames.
 /// Counted: bus_offs, frames_ignored_while_bus_off, frames_dropped_by_bus_off.
 ///
-/// With a redundant bus (--can-redundant, scenario can.redundant) every heartbeat also goes out
-/// on it, so the gateway knows the device is reachable there (ECSS-E-ST-50-15C bus monitoring);
-/// the traffic stays on the nominal bus.
+/// Bus redundancy (--can-redundant, scenario can.redundant; ECSS-E-ST-50-15C style): the node is
+/// on both buses (can::RedundantChannel) and talks on one, the active bus, starting on the
+/// nominal one (--can). Every heartbeat goes out on both, so the master knows the node is
+/// reachable on the other; everything else is sent and heard on the active bus only (frames
+/// heard on the standby bus are counted, not processed). Heartbeat-based toggling, by object
+/// 0x2F10 (kBusRedundancy; the master writes it and the 0x1016 entry at configuration):
+///   sub1 the master's node id, sub2 Ntoggle (the most toggles; 0 = never), sub3 Ctoggle (toggles
+///   so far, ro), sub4 the active bus (0 nominal, 1 redundant, ro).
+/// When the master's heartbeat has not been heard on the active bus for its 0x1016 consumer
+/// time, the node toggles to the other bus (while Ctoggle < Ntoggle) and the window starts again
+/// there; the stack's own consumer raises EMCY 0x8130 for the missed heartbeat, sent on the new
+/// bus. The emulation's clock goes on meanwhile: a SYNC heard on the standby bus steps the model
+/// as a tick (no PDO: the node is not talking there), and in lockstep, while the active bus is
+/// silent (no master heartbeat for 300 ms) and the plant has waited 300 ms for this device's
+/// effect of the next tick, the device steps that tick by itself. After either, the SYNC counter
+/// names the tick. Counted: bus_toggles, active_bus_at_end, frames_ignored_on_standby_bus,
+/// syncs_heard_on_standby_bus, syncs_missed_self_stepped.
 ///
 /// Run-time faults are counted and logged (throttled), never fatal: malformed frames addressed
 /// to the node, SYNC counter mismatches, send failures. Counters go into the metrics file.
@@ -52,8 +66,10 @@
 #include <memory>
 
 #include "bus/can/channel.hpp"
+#include "bus/can/redundant_channel.hpp"
 #include "bus/canopen/eds.hpp"
 #include "bus/canopen/node.hpp"
+#include "nodes/common/device_profile.hpp"
 #include "nodes/common/device_model.hpp"
 #include "nodes/common/node_runtime.hpp"
 
@@ -84,7 +100,7 @@ class CanopenDevice {
   NodeContext& ctx_;
   DeviceModel& model_;
   std::unique_ptr<can::Channel> can_;
-  std::unique_ptr<can::Channel> redundant_;  // heartbeats only; null without a redundant bus
+  can::RedundantChannel* pair_ = nullptr;  // can_ itself with a redundant bus, else null
   uint64_t redundant_heartbeats_ = 0;
   std::unique_ptr<canopen::Node> node_;
   uint64_t tx_failures_ = 0;
@@ -93,5 +109,7 @@ class CanopenDevice {
 
 /// Index of the device runtime's bus-off test hook (see CanopenDevice).
 inline constexpr uint16_t kBusOffTestHook = 0x2FF0;
+/// Index of the bus-redundancy record (see CanopenDevice).
+inline constexpr uint16_t kBusRedundancy = config::kBusRedundancyObject;
 
 }  // namespace hil::node

@@ -42,6 +42,10 @@
 
 namespace hil::config {
 
+/// The testbed devices' bus-redundancy record (ECSS-E-ST-50-15C style toggling; documented in
+/// nodes/common/canopen_device.hpp): sub1 master node id, sub2 Ntoggle, sub3 Ctoggle, sub4 active bus.
+inline constexpr uint16_t kBusRedundancyObject = 0x2F10;
+
 enum class DeviceKind { reaction_wheel, thruster_valve, gimbal_motor };
 [[nodiscard]] const char* device_kind_name(DeviceKind k) noexcept;
 

@@ -129,16 +129,17 @@ std::vector<FaultSpec> parse_faults(const YamlReader& list, const Scenario& s) {
     const auto params = f.find("params");
     if (params && !params->is_map()) throw params->error("params must be a mapping");
     const fd::FaultEntry entry{f, params, s};
-    bool handled = false;
-    for (const auto& k : fd::device_fault_kinds()) handled |= k.kind == spec.kind;
-    if (handled) {
+    bool device = false, can = false;
+    for (const auto& k : fd::device_fault_kinds()) device |= k.kind == spec.kind;
+    for (const auto& k : fd::can_fault_kinds()) can |= k.kind == spec.kind;
+    if (device) {
       fd::resolve_device_fault(spec, entry);
+    } else if (can) {
+      fd::resolve_can_fault(spec, entry);
     } else if (spec.owner == FaultOwner::sensors) {
       fd::resolve_sensor_fault(spec, entry);
-    } else if (spec.owner == FaultOwner::launcher) {
-      fd::resolve_process_fault(spec, entry);
     } else {
-      fd::resolve_can_fault(spec, entry);
+      fd::resolve_process_fault(spec, entry);
     }
     out.push_back(std::move(spec));
   }

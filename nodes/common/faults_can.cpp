@@ -7,6 +7,13 @@
 // | `can_frame_corrupt` | as above | `bits` [1, 64] (1), `fraction`, `ids`, `direction` | payload bits flipped |
 // | `can_bus_off` | a device | `recovery_ms` [1.408, 600000] (1.408) | device's controller bus-off |
 // | `can_babbling` | `bus` | `id` [0x001, 0x07F] (0x001), `rate_hz` (0, 20000] (2000) | a node floods `id` |
+// | `can_bus_loss` | `bus_a` or `bus_b` | — (until_s: the medium comes back) | the whole bus dead |
+//
+// can_bus_loss is the medium failing (a cut harness, a shorted transceiver), injected by `hil
+// run`, not the gateway: on SocketCAN it sets the interface down (`ip link set IFACE down`, so
+// root), on the userspace bus it asks the bus server to lose every frame (SIGUSR1, hil-canbus).
+// Every node on that bus is cut off at once; with can.redundant the devices and the gateway
+// switch to the other bus (canopen_device.hpp, the gateway's bus switching).
 //
 // Frame faults act in the gateway's fault channel (bus/can/fault_channel.hpp) on the frames the
 // gateway sends (`direction: tx`, as every device then sees them), receives (`rx`) or both
@@ -71,13 +78,31 @@ const std::vector<FaultKindInfo>& can_fault_kinds() {
       {"can_frame_delay", O::can_gateway, "CAN: frames (params.ids, or the target's) params.delay_ms late"},
       {"can_frame_corrupt", O::can_gateway, "CAN: params.bits payload bits flipped in params.fraction of the frames"},
       {"can_bus_off", O::can_gateway, "CAN: the device's controller goes bus-off for params.recovery_ms"},
-      {"can_babbling", O::can_gateway, "CAN: a babbling node floods params.id at params.rate_hz"}};
+      {"can_babbling", O::can_gateway, "CAN: a babbling node floods params.id at params.rate_hz"},
+      {"can_bus_loss", O::launcher, "CAN: the whole bus (bus_a or bus_b) dead until until_s"}};
   return kinds;
 }
 
 void resolve_can_fault(FaultSpec& spec, const FaultEntry& e) {
   const YamlReader& f = e.entry;
   const YamlReader target = f.at("target");
+  if (spec.kind == "can_bus_loss") {
+    if (spec.target != "bus_a" && spec.target != "bus_b") {
+      throw target.error("can_bus_loss target must be bus_a or bus_b, got '" + spec.target + "'");
+    }
+    if (spec.target == "bus_b" && !e.scenario.can.redundant) {
+      throw target.error("can_bus_loss of bus_b: the scenario has one bus (can.redundant: false)");
+    }
+    if (e.scenario.nodes_of(NodeType::can_gateway).empty()) {
+      throw target.error("can_bus_loss: the scenario has no CAN bus (no can_gateway)");
+    }
+    e.allow({});
+    spec.device = spec.target;
+    const char letter = spec.target == "bus_a" ? 'A' : 'B';
+    spec.describe = std::string("bus ") + letter + (letter == e.scenario.can.nominal ? " (nominal)" : " (redundant)") +
+                    " dead: no frame passes" + (spec.until_s ? "" : ", for the rest of the run");
+    return;
+  }
   std::string devices;
   const bool bus = spec.target == "bus";
   const GatewayDevice* dev = bus ? nullptr : find_device(e.scenario, spec.target, devices);

@@ -1,6 +1,9 @@
 #include "nodes/hil/run_scenario.hpp"
 
 #include <spdlog/spdlog.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,6 +13,7 @@
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 #include <algorithm>
 #include <cstdlib>
@@ -29,6 +33,28 @@ namespace {
 // Whether process `pid` blocks signal `sig` (its SigBlk mask in /proc/PID/status). Any thread
 // will do: the main thread's mask is the one /proc shows, and the node runtime sets it there
 // before it starts any other thread.
+// Sets a network interface up or down (SIOCSIFFLAGS, as `ip link set IFACE up|down` does; needs
+// CAP_NET_ADMIN). Returns "" or what failed.
+std::string set_link(const std::string& iface, bool up) {
+  if (iface.size() >= IFNAMSIZ) return "interface name '" + iface + "' too long";
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return std::string("socket(AF_INET): ") + std::strerror(errno);
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, iface.c_str(), iface.size());
+  std::string err;
+  if (::ioctl(fd, SIOCGIFFLAGS, &ifr) != 0) {
+    err = "SIOCGIFFLAGS " + iface + ": " + std::strerror(errno);
+  } else {
+    ifr.ifr_flags = static_cast<short>(up ? (ifr.ifr_flags | IFF_UP) : (ifr.ifr_flags & ~IFF_UP));
+    if (::ioctl(fd, SIOCSIFFLAGS, &ifr) != 0) {
+      err = "setting " + iface + (up ? " up: " : " down: ") + std::strerror(errno) +
+            (errno == EPERM ? " (needs root or CAP_NET_ADMIN)" : "");
+    }
+  }
+  ::close(fd);
+  return err;
+}
+
 bool signal_blocked(pid_t pid, int sig) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/status");
   std::string line;
@@ -423,8 +449,9 @@ int run_scenario(const RunOptions& opts) {
   struct ProcessFault {
     config::FaultSpec spec;
     bool live = false;  // a FaultCommand's, injected when it came
-    int state = 0;      // 0 pending, 1 stopped (a hang, until resume_at), 2 done
+    int state = 0;      // 0 pending, 1 stopped (a hang, until resume_at), 2 done, 3 bus down until until_tick
     SteadyClock::time_point resume_at{};
+    bool bus_down = false;  // can_bus_loss: the medium is down now
   };
   std::vector<ProcessFault> process_faults;
   for (const auto& f : sc.faults) {
@@ -449,9 +476,35 @@ int run_scenario(const RunOptions& opts) {
     if (!event_writer->write(msg::make_fault_event(what, latest.t_ns, latest.tick, kLauncherNode, fault, target, kind, message))) spdlog::warn("fault event {} {} not published", kind, target);
     take_faults();  // delivered to our own reader at once: its wall time is the event's
   };
+  // A bus's medium down or up again (can_bus_loss): the userspace bus server loses every frame
+  // (SIGUSR1 / SIGUSR2), a SocketCAN interface goes down. Returns "" or why it could not.
+  auto bus_medium = [&](const std::string& target, bool down) -> std::string {
+    const char letter = target == "bus_a" ? 'A' : 'B';
+    const Bus* b = nullptr;
+    for (const auto& x : buses) {
+      if (x.letter == letter) b = &x;
+    }
+    if (b == nullptr) return std::string("the run has no bus ") + letter;
+    if (!b->sim) return set_link(b->spec.substr(std::string("socketcan:").size()), !down);
+    const std::string node = b->spec == can_spec ? "canbus" : "canbus-redundant";
+    if (!infra.pid_of(node)) return "bus " + b->spec + " is not served by this run (a userspace bus already running)";
+    if (!infra.signal(node, down ? SIGUSR1 : SIGUSR2)) return "kill(2) failed: " + std::string(std::strerror(errno));
+    return "";
+  };
   auto inject = [&](ProcessFault& pf) {
     const auto& f = pf.spec;
     pf.state = 2;
+    if (f.kind == "can_bus_loss") {
+      if (const std::string err = bus_medium(f.target, true); !err.empty()) {
+        launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind, err);
+        return;
+      }
+      pf.bus_down = true;
+      if (f.until_tick) pf.state = 3;
+      std::fprintf(stderr, "%shil run: fault %s at t = %.2f s: %s\n", nl, f.name.c_str(), sim_s(), f.describe.c_str());
+      launcher_event(msg::FaultEventKind::injected, f.name, f.target, f.kind, f.describe);
+      return;
+    }
     const auto pid = sup.pid_of(f.target);
     if (!pid || lives[f.target].restart_at) {
       launcher_event(msg::FaultEventKind::rejected, f.name, f.target, f.kind,
@@ -572,9 +625,18 @@ int run_scenario(const RunOptions& opts) {
       }
     }
   };
-  // Hangs that are over get SIGCONT.
+  // Hangs that are over get SIGCONT; lost buses whose until_s came are back.
   auto resume_due = [&] {
     for (auto& pf : process_faults) {
+      if (pf.state == 3 && clock_seen && latest.tick >= *pf.spec.until_tick) {
+        pf.state = 2;
+        const std::string err = bus_medium(pf.spec.target, false);
+        pf.bus_down = !err.empty();
+        std::fprintf(stderr, "%shil run: fault %s cleared at t = %.2f s: %s%s\n", nl, pf.spec.name.c_str(), sim_s(),
+                     pf.spec.target.c_str(), err.empty() ? " back" : (" NOT back: " + err).c_str());
+        launcher_event(msg::FaultEventKind::cleared, pf.spec.name, pf.spec.target, pf.spec.kind,
+                       err.empty() ? std::string("the medium is back") : err);
+      }
       if (pf.state != 1 || SteadyClock::now() < pf.resume_at) continue;
       pf.state = 2;
       const auto& f = pf.spec;
@@ -610,7 +672,7 @@ int run_scenario(const RunOptions& opts) {
     bool fault_pending = false;
     for (const auto& pf : process_faults) {
       if (pf.state == 1) sooner(pf.resume_at);
-      fault_pending |= pf.state == 0;
+      fault_pending |= pf.state == 0 || pf.state == 3;
     }
     for (const auto& [name, life] : lives) {
       if (life.restart_at) sooner(*life.restart_at);
@@ -675,7 +737,15 @@ int run_scenario(const RunOptions& opts) {
   }
   if (opts.progress && tty) std::fprintf(stderr, "\n");
 
-  // 4. Stop everything; a node that needs SIGKILL is a failure.
+  // 4. Stop everything; a node that needs SIGKILL is a failure. A SocketCAN bus a fault took
+  // down comes back first: the interface outlives the run.
+  for (auto& pf : process_faults) {
+    if (!pf.bus_down) continue;
+    pf.bus_down = false;
+    if (const std::string err = bus_medium(pf.spec.target, false); !err.empty()) {
+      std::fprintf(stderr, "hil run: %s could not be brought back after the run: %s\n", pf.spec.target.c_str(), err.c_str());
+    }
+  }
   auto finals = infra.children();
   {
     const auto nodes_final = sup.stop_all(std::chrono::seconds(5));
@@ -772,14 +842,24 @@ int run_scenario(const RunOptions& opts) {
       std::string name, kind, target, device;
       std::optional<double> at_s;
       std::string node;  // process faults: the node, which the launcher's own detections name
+      bool whole_bus = false;  // can_bus_loss: every CAN device's detections are its own
     };
     std::vector<Planned> planned;
     auto node_of = [](const config::FaultSpec& f) {
       return f.owner == config::FaultOwner::launcher ? f.target : std::string();
     };
-    for (const auto& f : sc.faults) planned.push_back({f.name, f.kind, f.target, f.device, f.at_s, node_of(f)});
+    for (const auto& f : sc.faults) {
+      planned.push_back({f.name, f.kind, f.target, f.device, f.at_s, node_of(f), f.kind == "can_bus_loss"});
+    }
     for (const auto& pf : process_faults) {
-      if (pf.live) planned.push_back({pf.spec.name, pf.spec.kind, pf.spec.target, pf.spec.device, std::nullopt, pf.spec.target});
+      if (pf.live) {
+        planned.push_back({pf.spec.name, pf.spec.kind, pf.spec.target, pf.spec.device, std::nullopt, pf.spec.target,
+                           pf.spec.kind == "can_bus_loss"});
+      }
+    }
+    std::set<std::string> can_devices;
+    for (const auto* g : sc.nodes_of(config::NodeType::can_gateway)) {
+      for (const auto& d : g->gateway.devices) can_devices.insert(d.name());
     }
     for (const auto& e : fault_log) {
       if (e.what != msg::FaultEventKind::injected && e.what != msg::FaultEventKind::rejected) continue;
@@ -819,7 +899,8 @@ int run_scenario(const RunOptions& opts) {
         std::optional<std::size_t> own;
         for (std::size_t i = 0; i < fault_log.size(); ++i) {
           const auto& e = fault_log[i];
-          const bool on_it = text(e.target) == f.device || (!f.node.empty() && text(e.target) == f.node);
+          const bool on_it = text(e.target) == f.device || (!f.node.empty() && text(e.target) == f.node) ||
+                             (f.whole_bus && can_devices.count(text(e.target)) != 0);
           if (e.what != msg::FaultEventKind::detected || !on_it || e.t_ns < inj->t_ns) continue;
           explained[i] = true;
           if (text(e.node) == kLauncherNode) {

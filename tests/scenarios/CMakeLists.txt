@@ -35,6 +35,7 @@ set(HIL_FAULT_SCENARIOS
   valve_leak
   dds_cutoff
   dds_cutoff_lockstep
+  can_bus_loss
 )
 foreach(s IN LISTS HIL_FAULT_SCENARIOS)
   add_test(NAME scenario.faults.${s}

@@ -1,5 +1,5 @@
-// hil-canbus as a process: readiness, frame exchange, SIGTERM -> exit 0 + metrics file, and a
-// second instance on the same bus -> exit 2.
+// hil-canbus as a process: readiness, frame exchange, SIGTERM -> exit 0 + metrics file, the
+// medium down and up again by SIGUSR1 / SIGUSR2, and a second instance on the same bus -> exit 2.
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -136,6 +136,46 @@ TEST(CanbusNode, ExchangesFramesAndWritesMetricsOnSigterm) {
   EXPECT_EQ(j.at("counters").at("rejected"), 0);
   EXPECT_EQ(j.at("counters").at("dropped"), 0);
   EXPECT_EQ(j.at("counters").at("clients_connected"), 2);
+  std::remove(metrics.c_str());
+  std::remove(log.c_str());
+}
+
+// can_bus_loss on the userspace bus: SIGUSR1 takes the medium down (every frame lost, counted,
+// the clients stay connected), SIGUSR2 brings it back.
+TEST(CanbusNode, MediumDownLosesEveryFrameUntilItIsBack) {
+  const std::string bus = "medium" + std::to_string(::getpid());
+  const std::string metrics = temp_path("medium.json");
+  const std::string log = temp_path("medium.log");
+  Child node({HIL_CANBUS_EXE, "--bus", bus, "--metrics", metrics, "--log-level", "info"}, log);
+  auto a = open_when_ready(bus);
+  auto b = open_channel("sim:" + bus);
+  RxFrame rx{};
+  ASSERT_EQ(a->send(make_frame(0x101, {1})), Status::ok);
+  ASSERT_EQ(b->receive(rx, 5000), Status::ok);
+
+  node.signal(SIGUSR1);
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  while (read_file(log).find("medium down") == std::string::npos && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(5ms);
+  }
+  for (std::uint8_t k = 0; k < 5; ++k) EXPECT_EQ(a->send(make_frame(0x102, {k})), Status::ok);  // nothing said to the sender
+  EXPECT_EQ(b->receive(rx, 300), Status::timeout);
+
+  node.signal(SIGUSR2);
+  const auto end2 = std::chrono::steady_clock::now() + 5s;
+  while (read_file(log).find("medium up again") == std::string::npos && std::chrono::steady_clock::now() < end2) {
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_EQ(b->send(make_frame(0x103, {9})), Status::ok);
+  ASSERT_EQ(a->receive(rx, 5000), Status::ok);
+  EXPECT_EQ(frame_to_string(rx.frame), "103#09");
+
+  node.signal(SIGTERM);
+  EXPECT_EQ(node.wait_exit(), 0);
+  const nlohmann::json j = nlohmann::json::parse(read_file(metrics));
+  EXPECT_EQ(j.at("counters").at("lost_medium_down"), 5);
+  EXPECT_EQ(j.at("counters").at("frames"), 2);
+  EXPECT_NE(read_file(log).find("5 frames were lost"), std::string::npos) << read_file(log);
   std::remove(metrics.c_str());
   std::remove(log.c_str());
 }

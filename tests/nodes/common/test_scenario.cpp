@@ -403,6 +403,14 @@ TEST(Scenario, ProcessFaultsAndRestartPolicies) {
   EXPECT_DOUBLE_EQ(cut.num.at("duration_s"), 2.5);
   EXPECT_NE(cut.describe.find("DDS cut-off of can-gateway"), std::string::npos) << cut.describe;
 
+  // The loss of a whole bus: the launcher's, bus_a (the only bus here), until its until_s.
+  const auto loss = hil::config::parse_fault_command(s, "loss", "bus_a", "can_bus_loss", "", 3.0, 2.0);
+  EXPECT_EQ(loss.owner, hil::config::FaultOwner::launcher);
+  EXPECT_EQ(loss.device, "bus_a");
+  ASSERT_TRUE(loss.until_s.has_value());
+  EXPECT_DOUBLE_EQ(*loss.until_s, 5.0);
+  EXPECT_NE(loss.describe.find("bus A (nominal) dead"), std::string::npos) << loss.describe;
+
   // A live command is checked the same way; --for is refused with the reason.
   const auto live = hil::config::parse_fault_command(s, "live", "adcs", "process_kill", "", 3.0, 0.0);
   EXPECT_EQ(live.device, "adcs");
@@ -455,6 +463,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "duration_s must be in (0, 60] s"},
         BadCase{"cutoff_unknown_node", with_faults("  - {name: f, target: gyro, kind: dds_cutoff, at_s: 1, params: {duration_s: 1}}\n"),
                 "no node 'gyro' (nodes: dynamics, sensors, adcs, can-gateway, rw-x, rw-y)"},
+        BadCase{"bus_loss_target", with_faults("  - {name: f, target: bus, kind: can_bus_loss, at_s: 1}\n"),
+                "can_bus_loss target must be bus_a or bus_b, got 'bus'"},
+        BadCase{"bus_loss_bus_b_single", with_faults("  - {name: f, target: bus_b, kind: can_bus_loss, at_s: 1}\n"),
+                "can_bus_loss of bus_b: the scenario has one bus (can.redundant: false)"},
+        BadCase{"bus_loss_params", with_faults("  - {name: f, target: bus_a, kind: can_bus_loss, at_s: 1, params: {fraction: 1}}\n"),
+                "unknown key"},
         BadCase{"restart_policy", with_restart("{policy: sometimes}"),
                 "unknown restart policy 'sometimes' (known: never, on_failure)"},
         BadCase{"restart_policy_missing", with_restart("{max_restarts: 2}"), "missing required key 'nodes[4].restart.policy'"},
