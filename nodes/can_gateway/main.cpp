@@ -379,6 +379,7 @@ int run(node::NodeContext& ctx) {
   uint64_t fault_events_sent = 0, restarts = 0;
   std::vector<bool> needs_restart(devices.size(), false);
   std::vector<bool> telemetry_lost(devices.size(), false);
+  std::vector<uint64_t> resynced_at(devices.size(), 0);  // lockstep: SYNCs sent when its missed sets were given up
   auto fault_event = [&](msg::FaultEventKind what, const std::string& fault, const std::string& target,
                          const std::string& kind, const std::string& message) {
     if (fault_events.write(msg::make_fault_event(what, last_t_ns, last_tick, ctx.opts.name, fault, target, kind, message))) {
@@ -390,7 +391,7 @@ int run(node::NodeContext& ctx) {
   // times out on it while the device goes on beating on the standby bus. The gateway then talks
   // on the other bus (its own heartbeat with it, which the devices toggle by), once per loss:
   // the other devices' timeouts on the lost bus are part of it.
-  uint64_t bus_switches = 0, bus_timeouts_absorbed = 0, syncs_repeated = 0;
+  uint64_t bus_switches = 0, bus_timeouts_absorbed = 0, syncs_repeated = 0, sets_given_up_at_sync = 0;
   int64_t last_switch_ns = 0;
   can_frame last_sync{};  // the last SYNC sent (flush), repeated on the new bus after a switch
   bool any_sync = false;
@@ -876,6 +877,7 @@ int run(node::NodeContext& ctx) {
     }
   };
   auto flush = [&] {
+    int64_t answer_wait_ns = 0;  // [ns] spent below waiting for answers that never came
     if ((have_wheels && !have_wc) || (have_valves && !have_tc) || (have_gimbals && !have_gc)) return;
     uint64_t newest = 0;
     if (have_wheels) newest = std::max(newest, wc.tick);
@@ -925,10 +927,24 @@ int run(node::NodeContext& ctx) {
       };
       uint64_t late = behind();
       if (lockstep && late > 0 && !telemetry_lost[i]) {
-        const int64_t give_up = node::monotonic_ns() + lockstep_answer_window_ns(b.sets(), slow_tick_ns.load());
+        const int64_t wait_start = node::monotonic_ns();
+        const int64_t give_up = wait_start + lockstep_answer_window_ns(b.sets(), slow_tick_ns.load());
         while ((late = behind()) > 0 && node::monotonic_ns() < give_up && !node::stop_requested()) {
           std::this_thread::sleep_for(std::chrono::microseconds(50));
         }
+        if (late > 0) answer_wait_ns += node::monotonic_ns() - wait_start;  // waited in vain
+      }
+      if (lockstep && late > 0 && state[i].health.heartbeat_ok) {
+        // Given up before the next SYNC leaves: the sets it missed go out stale now, and its next
+        // set answers the next SYNC. Left to detect() (on the service timer) the answer to that
+        // next SYNC could arrive first and be counted against the SYNC it missed.
+        std::lock_guard lock(tel_mutex);
+        for (uint64_t n = b.sets(); n < sync_sent_ns.size() && n < sync_ticks.size(); ++n) {
+          publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second, true);
+          ++sets_given_up_at_sync;
+        }
+        b.resync(sync_sent_ns.size());
+        resynced_at[i] = sync_sent_ns.size();
       }
       const bool lost = lockstep ? late > 0 : late >= kTelemetryLostSyncs && unanswered_for(b) > silent_ns;
       if (lost && !telemetry_lost[i]) {
@@ -937,7 +953,7 @@ int run(node::NodeContext& ctx) {
         fault_event(msg::FaultEventKind::detected, "", b.device().name(), "telemetry_lost",
                     fmt::format("node {}: no answer to the last {} SYNC(s)", b.device().node_id, late));
         spdlog::warn("device {} (node {}): no answer to the last {} SYNC(s)", b.device().name(), b.device().node_id, late);
-      } else if (late == 0 && telemetry_lost[i]) {
+      } else if (late == 0 && telemetry_lost[i] && b.sets() > resynced_at[i]) {  // answered again
         telemetry_lost[i] = false;
       }
     }
@@ -967,7 +983,10 @@ int run(node::NodeContext& ctx) {
       const int64_t now = node::monotonic_ns();
       if (!sync_sent_ns.empty()) {
         const int64_t slow = slow_tick_ns.load(std::memory_order_relaxed);
-        slow_tick_ns.store(std::max(now - sync_sent_ns.back(), slow - slow / 100), std::memory_order_relaxed);
+        // The machine's pace, not the gateway's own waits for lost answers (counted in, a lost
+        // answer would widen the next window 4 times over, and so on).
+        slow_tick_ns.store(std::max(now - sync_sent_ns.back() - answer_wait_ns, slow - slow / 100),
+                           std::memory_order_relaxed);
       }
       sync_sent_ns.push_back(now);
     }
@@ -1160,7 +1179,7 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("can_fault_delay_overflows", static_cast<double>(fs.overflowed));
   ctx.metrics.counter("can_babbling_frames_sent", static_cast<double>(babbled));
   ctx.metrics.counter("can_foreign_frames_rx", static_cast<double>(foreign_rx));
-  ctx.metrics.counter("telemetry_sets_given_up", static_cast<double>(sets_given_up));
+  ctx.metrics.counter("telemetry_sets_given_up", static_cast<double>(sets_given_up + sets_given_up_at_sync));
   ctx.metrics.counter("detections_telemetry_late", static_cast<double>(detections_late));
   ctx.metrics.counter("detections_frames_rejected", static_cast<double>(detections_rejected));
   ctx.metrics.counter("detections_babbling", static_cast<double>(detections_babbling));

@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "bus/can/fault_channel.hpp"
 #include "bus/can/redundant_channel.hpp"
 #include "bus/canopen/eds.hpp"
 #include "bus/canopen/sync.hpp"
@@ -53,13 +54,58 @@ CanopenDevice::CanopenDevice(NodeContext& ctx, const canopen::Eds& eds, uint8_t 
       return canopen::AbortCode::none;
     });
   }
+  if (node_->od().find_object(kErrorFrameTestHook) != nullptr) {
+    node_->od().set_write_hook(kErrorFrameTestHook, [this](const canopen::WriteRequest& r) {
+      uint32_t v = 0;
+      for (std::size_t i = 0; i < r.data.size() && i < 2; ++i) v |= static_cast<uint32_t>(r.data[i]) << (8 * i);
+      if (v > 1000) return canopen::AbortCode::value_range;
+      if (r.origin == canopen::WriteOrigin::sdo) error_rate_pm_ = static_cast<uint16_t>(v);
+      return canopen::AbortCode::none;
+    });
+  }
 }
 
 CanopenDevice::~CanopenDevice() = default;
 
+bool CanopenDevice::transmit_errors(const can_frame& f) noexcept {
+  // ISO 11898-1 fault confinement for a transceiver that corrupts error_rate_pm_ per mille of
+  // this node's transmissions: each corrupted one is destroyed by an error frame (TEC += 8) and
+  // retried at once by the controller; the one that gets through lowers TEC by 1. Past 127 the
+  // node is error passive (EMCY 0x8120), past 255 bus-off (the caller's bus-off, 128 x 11 bits).
+  // Whether a try is hit is a pure function of the node id and the try's number.
+  const uint64_t seed = 0x2FF1'0000ULL + node_->node_id();
+  for (int k = 0; k < 40; ++k) {
+    const uint64_t draw = can::fault_draw(seed, 1, f.can_id & CAN_SFF_MASK, tx_tries_++, 0);
+    if (draw % 1000 >= error_rate_pm_) break;
+    ++error_frames_;
+    tec_ += 8;
+    if (tec_ > 255) {
+      ++error_bus_offs_;
+      bus_off_request_us_ = kBusOffMinUs;
+      return false;
+    }
+  }
+  if (tec_ > 0) --tec_;
+  const int64_t now = monotonic_ns();
+  if (tec_ >= 128 && !error_passive_) {
+    error_passive_ = true;
+    ++error_passives_;
+    const uint8_t mfr[5] = {static_cast<uint8_t>(tec_ > 255 ? 255 : tec_), 0, 0, 0, 0};
+    (void)node_->raise_emcy(0x8120, 0x11, mfr, now);
+  } else if (tec_ < 128 && error_passive_) {
+    error_passive_ = false;
+    (void)node_->clear_emcy(0x8120, now);
+  }
+  return true;
+}
+
 void CanopenDevice::drain() noexcept {
   can_frame f{};
   while (node_->tx().pop(f)) {
+    if ((error_rate_pm_ > 0 || tec_ > 0) && !transmit_errors(f)) {
+      node_->tx().clear();  // bus-off: this frame and the rest are lost
+      return;
+    }
     if (can_->send(f) != can::Status::ok) {
       ctx_.health->count_error();
       if (tx_failures_++ < 10) spdlog::warn("CAN send failed for id 0x{:03x}", f.can_id);
@@ -139,6 +185,11 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     if (now < bus_off_until_ns) return false;
     bus_off = false;
     (void)node.od().set<uint32_t>(kBusOffTestHook, 0, 0);
+    tec_ = 0;  // a recovered controller starts error active
+    if (error_passive_) {
+      error_passive_ = false;
+      (void)node.clear_emcy(0x8120, now);
+    }
     const uint8_t mfr[5] = {0, 0, 0, 0, 0};
     (void)node.raise_emcy(0x8140, 0x11, mfr, now);
     emcy_to_reset = true;
@@ -247,6 +298,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       }
       if (update_power(now)) {
         drain();
+        take_bus_off(now);
       } else {
         (void)power.discard_tx();
       }
@@ -377,6 +429,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     } else if (update_bus_off(t)) {
       node.on_tick(t);
       drain();
+      take_bus_off(t);  // the error frames may have driven it bus-off
     } else {
       bus_off_dropped += node.tx().size();
       node.tx().clear();
@@ -420,6 +473,9 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
   m.counter("frames_ignored_while_powered_off", static_cast<double>(off_frames));
   m.counter("frames_dropped_by_power_cut", static_cast<double>(power.dropped()));
   m.counter("bus_offs", static_cast<double>(bus_offs));
+  m.counter("error_frames", static_cast<double>(error_frames_));
+  m.counter("error_passive_entries", static_cast<double>(error_passives_));
+  m.counter("bus_offs_by_errors", static_cast<double>(error_bus_offs_));
   m.counter("frames_ignored_while_bus_off", static_cast<double>(bus_off_frames));
   m.counter("frames_dropped_by_bus_off", static_cast<double>(bus_off_dropped));
   return rc;

@@ -39,6 +39,16 @@
 /// testbed's, not a CiA object: a real device would be driven bus-off by error frames.
 /// Counted: bus_offs, frames_ignored_while_bus_off, frames_dropped_by_bus_off.
 ///
+/// Error frames (the CAN fault `can_error_frames`, a test hook): a device whose EDS declares
+/// object 0x2FF1 (UNSIGNED16, rw, "CAN transmit error test hook [per mille]") has that fraction
+/// of its transmissions corrupted on the wire (a disturbed transceiver), each destroyed by an
+/// error frame and retried by the controller, and follows ISO 11898-1's fault confinement: its
+/// transmit error counter rises by 8 per error and falls by 1 per frame sent; at 128 the node is
+/// error passive (EMCY 0x8120 "CAN in error passive mode", reset when it falls back below), past
+/// 255 it goes bus-off for the minimum recovery (1.408 ms) as above and starts again at 0. The
+/// error frames themselves are not put on the wire (neither backend carries them from user
+/// space). Counted: error_frames, error_passive_entries, bus_offs_by_errors.
+///
 /// Bus redundancy (--can-redundant, scenario can.redundant; ECSS-E-ST-50-15C style): the node is
 /// on both buses (can::RedundantChannel) and talks on one, the active bus, starting on the
 /// nominal one (--can). Every heartbeat goes out on both, so the master knows the node is
@@ -104,11 +114,21 @@ class CanopenDevice {
   uint64_t redundant_heartbeats_ = 0;
   std::unique_ptr<canopen::Node> node_;
   uint64_t tx_failures_ = 0;
-  uint32_t bus_off_request_us_ = 0;  // set by the 0x2FF0 write hook, taken by run()
+  uint32_t bus_off_request_us_ = 0;  // set by the 0x2FF0 write hook (or the error frames), taken by run()
+  // Error frames (0x2FF1): returns false when the node went bus-off trying to send `f`.
+  bool transmit_errors(const can_frame& f) noexcept;
+  uint16_t error_rate_pm_ = 0;  // per mille of the transmissions hit, set by the 0x2FF1 write hook
+  uint32_t tec_ = 0;            // transmit error counter
+  bool error_passive_ = false;
+  uint64_t tx_tries_ = 0, error_frames_ = 0, error_passives_ = 0, error_bus_offs_ = 0;
 };
 
 /// Index of the device runtime's bus-off test hook (see CanopenDevice).
 inline constexpr uint16_t kBusOffTestHook = 0x2FF0;
+/// Index of the device runtime's error-frame test hook (see CanopenDevice).
+inline constexpr uint16_t kErrorFrameTestHook = 0x2FF1;
+/// The shortest bus-off: 128 x 11 recessive bits at 1 Mbit/s [us], rounded up.
+inline constexpr uint32_t kBusOffMinUs = 1408;
 /// Index of the bus-redundancy record (see CanopenDevice).
 inline constexpr uint16_t kBusRedundancy = config::kBusRedundancyObject;
 

@@ -8,6 +8,7 @@
 // | `can_bus_off` | a device | `recovery_ms` [1.408, 600000] (1.408) | device's controller bus-off |
 // | `can_babbling` | `bus` | `id` [0x001, 0x07F] (0x001), `rate_hz` (0, 20000] (2000) | a node floods `id` |
 // | `can_bus_loss` | `bus_a` or `bus_b` | — (until_s: the medium comes back) | the whole bus dead |
+// | `can_error_frames` | a device | `fraction` (0, 1] (0.5) | its transmissions destroyed by error frames |
 //
 // can_bus_loss is the medium failing (a cut harness, a shorted transceiver), injected by `hil
 // run`, not the gateway: on SocketCAN it sets the interface down (`ip link set IFACE down`, so
@@ -23,7 +24,10 @@
 // control ticks by it, so losing one would desynchronise the bench, not model a fault the
 // flight software could see. `can_bus_off` goes to the device runtime's test hook, object
 // 0x2FF0 (canopen_device.hpp): the minimum recovery is 128 x 11 recessive bits at the bus's bit
-// rate (1.408 ms at the testbed's 1 Mbit/s).
+// rate (1.408 ms at the testbed's 1 Mbit/s). `can_error_frames` goes to the device runtime's
+// other hook, 0x2FF1 (a disturbed transceiver: that fraction of the node's transmissions is
+// destroyed by an error frame and retried), and the node's own fault confinement follows:
+// transmit error counter, error passive (EMCY 0x8120), bus-off.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -79,7 +83,8 @@ const std::vector<FaultKindInfo>& can_fault_kinds() {
       {"can_frame_corrupt", O::can_gateway, "CAN: params.bits payload bits flipped in params.fraction of the frames"},
       {"can_bus_off", O::can_gateway, "CAN: the device's controller goes bus-off for params.recovery_ms"},
       {"can_babbling", O::can_gateway, "CAN: a babbling node floods params.id at params.rate_hz"},
-      {"can_bus_loss", O::launcher, "CAN: the whole bus (bus_a or bus_b) dead until until_s"}};
+      {"can_bus_loss", O::launcher, "CAN: the whole bus (bus_a or bus_b) dead until until_s"},
+      {"can_error_frames", O::can_gateway, "CAN: params.fraction of the device's transmissions destroyed by error frames"}};
   return kinds;
 }
 
@@ -111,8 +116,8 @@ void resolve_can_fault(FaultSpec& spec, const FaultEntry& e) {
     throw target.error(spec.kind + " target must be " + what + ", got '" + spec.target + "' (devices: " +
                        (devices.empty() ? std::string("none, the scenario has no can_gateway") : devices) + ")");
   }
-  if (spec.kind == "can_bus_off" && bus) {
-    throw target.error("can_bus_off needs a device target (whose controller goes bus-off), not 'bus'");
+  if ((spec.kind == "can_bus_off" || spec.kind == "can_error_frames") && bus) {
+    throw target.error(spec.kind + " needs a device target (whose controller it is), not 'bus'");
   }
   if (spec.kind == "can_babbling" && !bus) {
     throw target.error("can_babbling target must be 'bus' (the babbling node is a node of its own)");
@@ -197,6 +202,16 @@ void resolve_can_fault(FaultSpec& spec, const FaultEntry& e) {
     spec.inject = {FaultWrite{0x2FF0, 0, us, 4}};
     spec.device_answers_inject = false;  // its controller is off the bus before the answer leaves
     std::snprintf(buf, sizeof buf, "0x2ff0 = %u us: bus-off, recovery after %g ms, on node ", us, ms);
+    spec.describe = buf + hex(spec.node_id, 2);
+  } else if (spec.kind == "can_error_frames") {
+    e.allow({"fraction"});
+    const double fr = e.number("fraction", 0.5, 0.0, 1.0, true, false, "");
+    const auto pm = static_cast<uint32_t>(std::lround(fr * 1000.0));
+    if (pm == 0) throw e.params->at("fraction").error("fraction must be at least 0.001 (per mille resolution)");
+    spec.num["fraction"] = static_cast<double>(pm) / 1000.0;
+    spec.inject = {FaultWrite{0x2FF1, 0, pm, 2}};
+    spec.clear = {FaultWrite{0x2FF1, 0, 0, 2}};
+    std::snprintf(buf, sizeof buf, "0x2ff1 = %u per mille: transmissions destroyed by error frames, on node ", pm);
     spec.describe = buf + hex(spec.node_id, 2);
   } else if (spec.kind == "can_babbling") {
     e.allow({"id", "rate_hz"});

@@ -36,6 +36,7 @@ set(HIL_FAULT_SCENARIOS
   dds_cutoff
   dds_cutoff_lockstep
   can_bus_loss
+  can_error_frames
 )
 foreach(s IN LISTS HIL_FAULT_SCENARIOS)
   add_test(NAME scenario.faults.${s}

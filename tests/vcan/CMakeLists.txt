@@ -96,9 +96,10 @@ set_tests_properties(vcan.papers_and_bus_b PROPERTIES
   LABELS vcan TIMEOUT 1800 RESOURCE_LOCK vcan_vm RUN_SERIAL TRUE FIXTURES_SETUP vcan_papers)
 # The CAN fault scenarios on vcan0 (issue: the CAN ones also in the vcan tier): frame drop and
 # corruption through the fault layer on a SocketCAN channel, a device's bus-off, a babbling node,
-# and the loss of bus A (vcan0 set down) with the switch to bus B (vcan1).
+# error frames driving a device error passive and bus-off, and the loss of bus A (vcan0 set
+# down) with the switch to bus B (vcan1).
 set(vcan_can_fault_files)
-foreach(p can_frame_faults can_bus_off can_bus_loss)
+foreach(p can_frame_faults can_bus_off can_bus_loss can_error_frames)
   list(APPEND vcan_can_fault_files ${HIL_SOURCE_DIR}/config/scenarios/faults/${p}.yaml)
 endforeach()
 add_test(NAME vcan.can_fault_scenarios
