@@ -78,6 +78,11 @@ class ControlLaw {
   virtual void step(const AdcsInput& in, AdcsOutput& out) noexcept = 0;
   /// Current mode, for logs and telemetry ("damping", "align", ...).
   [[nodiscard]] virtual std::string_view mode() const noexcept = 0;
+  /// The angle each joint was commanded to at the last step [rad], by joint index, for the
+  /// FDIR (gimbal_fdir.hpp). False when the law tracks no joint angles or the step did not run.
+  [[nodiscard]] virtual bool joint_command(std::array<double, msg::kMaxJoints>& /*angle_rad*/) const noexcept {
+    return false;
+  }
 };
 
 }  // namespace hil::adcs

@@ -47,12 +47,9 @@ struct SingleJet {
 
 int backup_jet(const config::SpacecraftModel& sc, int prime) {
   if (prime < 0) return -1;
-  const auto& p = sc.thrusters[static_cast<std::size_t>(prime)];
-  const Eigen::Vector3d tau = p.torque_B_Nm(sc.com_B_m);
-  for (std::size_t i = static_cast<std::size_t>(prime) + 1; i < sc.thrusters.size() && i < msg::kMaxThrusters; ++i) {
-    const auto& t = sc.thrusters[i];
-    if ((t.torque_B_Nm(sc.com_B_m) - tau).norm() <= 1e-9 * std::max(1.0, tau.norm()) &&
-        t.min_on_time_s == p.min_on_time_s) {
+  const auto pi = static_cast<std::size_t>(prime);
+  for (std::size_t i = pi + 1; i < sc.thrusters.size() && i < msg::kMaxThrusters; ++i) {
+    if (sc.same_torque(pi, i) && sc.thrusters[i].min_on_time_s == sc.thrusters[pi].min_on_time_s) {
       return static_cast<int>(i);
     }
   }
@@ -296,6 +293,7 @@ class GouLiLaw final : public ControlLaw {
         allocation_(std::move(wheel_allocation)), tau_w_(allocation_.rows()), period_s_(period_s) {}
   [[nodiscard]] LawNeeds needs() const noexcept override { return {true, false, true}; }
   void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
+    command_ok_ = false;  // no joint command this tick unless the law runs to the end
     if (!in.omega_valid || !in.q_valid || !in.joints_valid) return;
     gou_li::GeneralizedSetpoint cmd;
     command_.sample(static_cast<double>(in.t_ns) * 1e-9, cmd);
@@ -332,6 +330,10 @@ class GouLiLaw final : public ControlLaw {
       ++bad_;
       return;
     }
+    for (std::size_t d = 0; d < 4; ++d) {
+      command_rad_[static_cast<std::size_t>(joint_of_dof_[d])] = cmd.q_rad[static_cast<Eigen::Index>(3 + d)];
+    }
+    command_ok_ = true;
     tau_w_.noalias() = allocation_ * o.torque_body_B_Nm();  // sized at set-up: no heap here
     for (Eigen::Index i = 0; i < tau_w_.size(); ++i) out.wheel_torque_Nm[static_cast<std::size_t>(i)] = tau_w_[i];
     const Eigen::Vector4d g = o.gimbal_torque_Nm();
@@ -339,6 +341,11 @@ class GouLiLaw final : public ControlLaw {
       const auto j = static_cast<std::size_t>(joint_of_dof_[d]);
       out.joint_torque_Nm[j] = in.joint_available[j] ? g[static_cast<Eigen::Index>(d)] : 0.0;
     }
+  }
+  [[nodiscard]] bool joint_command(std::array<double, msg::kMaxJoints>& angle_rad) const noexcept override {
+    if (!command_ok_) return false;
+    angle_rad = command_rad_;
+    return true;
   }
   [[nodiscard]] std::string_view mode() const noexcept override {
     return held_[0] && held_[1] ? "tracking_stopped" : held_[0] ? "tracking_z_only" : held_[1] ? "tracking_x_only" : "tracking";
@@ -355,6 +362,8 @@ class GouLiLaw final : public ControlLaw {
   uint64_t bad_ = 0;
   std::array<bool, 2> held_{};        ///< antenna x, antenna z stopped by the FDIR
   std::array<double, 4> hold_rad_{};  ///< their held joint angles, by DOF 3..6
+  std::array<double, msg::kMaxJoints> command_rad_{};  ///< commanded angle of the last step, by joint
+  bool command_ok_ = false;
 };
 
 std::unique_ptr<ControlLaw> make_gou_li(const config::Scenario& s, const config::NodeEntry& n) {

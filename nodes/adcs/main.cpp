@@ -4,6 +4,9 @@
 // that tick. In lockstep it waits (bounded) until everything the law needs for tick k is in.
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+
+#include "nodes/adcs/gimbal_fdir.hpp"
 #include "nodes/adcs/jet_fdir.hpp"
 #include "nodes/adcs/law_factory.hpp"
 #include "nodes/adcs/sensor_monitor.hpp"
@@ -39,6 +42,7 @@ int run(node::NodeContext& ctx) {
   dds::Reader<msg::AttitudeSample> attitude(
       *ctx.participant, node::watched_qos(dds::TopicTraits<msg::AttitudeSample>::default_qos(), ctx.scenario, true));
   dds::Reader<msg::EncoderSample> encoders(*ctx.participant);
+  dds::Reader<msg::GimbalTelemetry> gimbal_tm(*ctx.participant);  // the drives' own encoders (FDIR)
   dds::Reader<msg::WheelTelemetry> wheel_tm(
       *ctx.participant, node::watched_qos(dds::TopicTraits<msg::WheelTelemetry>::default_qos(), ctx.scenario, false));
   // Sim time as the clock master gives it, for stamping what the watch sees between ticks.
@@ -101,10 +105,9 @@ int run(node::NodeContext& ctx) {
   };
   for (std::size_t j = 0; j < n_jets; ++j) {
     bool twin = false;
-    const Eigen::Vector3d tau = sc.thrusters[j].torque_B_Nm(sc.com_B_m);
     for (std::size_t o = 0; o < n_jets; ++o) {
       if (o == j || bank_of(o) == bank_of(j)) continue;
-      twin = twin || (sc.thrusters[o].torque_B_Nm(sc.com_B_m) - tau).norm() <= 1e-9 * std::max(1.0, tau.norm());
+      twin = twin || sc.same_torque(j, o);
     }
     jet_fdir_params.isolable[j] = twin;
   }
@@ -143,6 +146,7 @@ int run(node::NodeContext& ctx) {
     std::string device;
     std::vector<std::size_t> joints;
     std::string joint_names;
+    std::vector<std::string> names;  // of `joints`, in order
     bool isolated = false;
     bool up = true;
     uint32_t emcy_seen = 0;
@@ -155,12 +159,68 @@ int run(node::NodeContext& ctx) {
       u.device = d.name();
       for (int j : d.joint_indices) u.joints.push_back(static_cast<std::size_t>(j));
       for (const auto& n : d.joints) u.joint_names += (u.joint_names.empty() ? "" : ", ") + n;
+      u.names = d.joints;
       gimbals.push_back(std::move(u));
     }
   }
   std::array<bool, msg::kMaxJoints> joint_ok{};
   joint_ok.fill(true);
   uint64_t gimbals_isolated = 0;
+  // The gimbal angle residual (commanded - measured, from the law's tracking), per joint.
+  adcs::GimbalFdirParams gimbal_fdir_params;
+  gimbal_fdir_params.joints = n_joints;
+  gimbal_fdir_params.settle_ticks =
+      static_cast<int>(std::lround(2.0e9 / static_cast<double>(ctx.scenario.time.control_period_ns)));
+  adcs::GimbalFdir gimbal_fdir(gimbal_fdir_params);
+  std::array<double, msg::kMaxJoints> joint_cmd{};
+  constexpr std::size_t kGimbalSlots = 8;
+  std::array<std::array<double, msg::kMaxJoints>, kGimbalSlots> joint_cmd_ring{}, joint_ind_ring{};
+  std::array<int64_t, kGimbalSlots> joint_cmd_tick{};
+  joint_cmd_tick.fill(-1);
+  double joint_residual_max = 0.0;  // [rad] the largest |r_dev| that was no symptom (the margin)
+  uint64_t gimbal_encoder_faults = 0, gimbal_residual_isolations = 0;
+  auto wrap_pi = [](double a) { return std::remainder(a, 2.0 * M_PI); };
+  // A drive's report of tick k against the command of k (gimbal_fdir.hpp).
+  auto on_gimbal_report = [&](const msg::GimbalTelemetry& g) {
+    if ((g.status & msg::kTelemetryStale) != 0 || g.joint >= n_joints) return;
+    const std::size_t slot = static_cast<std::size_t>(g.tick % kGimbalSlots);
+    if (joint_cmd_tick[slot] != static_cast<int64_t>(g.tick)) return;
+    for (auto& u : gimbals) {
+      for (std::size_t ji = 0; ji < u.joints.size(); ++ji) {
+        if (u.joints[ji] != g.joint || u.isolated || !u.up) continue;
+        const double r_dev = wrap_pi(joint_cmd_ring[slot][g.joint] - g.angle_rad);
+        const double r_ind = joint_ind_ring[slot][g.joint];
+        const adcs::GimbalVerdict v = gimbal_fdir.report(g.joint, static_cast<int64_t>(g.tick), r_dev, r_ind);
+        if (std::abs(r_dev) <= gimbal_fdir_params.threshold_rad) joint_residual_max = std::max(joint_residual_max, std::abs(r_dev));
+        if (v == adcs::GimbalVerdict::none) return;
+        node::heap::Pause pause;  // an exceptional event, not the loop's steady state
+        const double deg = 180.0 / M_PI;
+        if (v == adcs::GimbalVerdict::not_following) {
+          fdir_event(msg::FaultEventKind::detected, g.t_ns, g.tick, u.device, "gimbal_angle_residual",
+                     fmt::format("joint {}: commanded - measured {:.3f} deg (antenna encoder {:.3f}) for {} ticks",
+                                 u.names[ji], r_dev * deg, r_ind * deg, gimbal_fdir_params.persistence));
+          u.isolated = true;
+          for (std::size_t jj : u.joints) {
+            if (jj < msg::kMaxJoints) joint_ok[jj] = false;
+          }
+          ++gimbals_isolated;
+          ++gimbal_residual_isolations;
+          fdir_event(msg::FaultEventKind::reaction, g.t_ns, g.tick, u.device, "gimbal_isolated",
+                     fmt::format("gimbal {} isolated on its angle residual: joints {} held, antenna stops tracking",
+                                 u.device, u.joint_names));
+        } else {
+          ++gimbal_encoder_faults;
+          fdir_event(msg::FaultEventKind::detected, g.t_ns, g.tick, u.device, "gimbal_encoder_disagrees",
+                     fmt::format("joint {}: drive encoder {:.3f} deg off its command, antenna encoder {:.3f}",
+                                 u.names[ji], r_dev * deg, r_ind * deg));
+          fdir_event(msg::FaultEventKind::reaction, g.t_ns, g.tick, u.device, "drive_encoder_distrusted",
+                     fmt::format("joint {}: the antenna follows; tracking goes on on the antenna encoder",
+                                 u.names[ji]));
+        }
+        return;
+      }
+    }
+  };
   auto on_verdict = [&](adcs::WheelVerdict v, std::size_t w, int64_t t_ns, uint64_t tick) {
     if (v == adcs::WheelVerdict::none) return;
     node::heap::Pause pause;
@@ -249,6 +309,8 @@ int run(node::NodeContext& ctx) {
   std::optional<msg::GyroSample> pending;
   uint64_t commands = 0, invalid = 0, waits_timed_out = 0;
   uint64_t served_tick = 0;  // the newest tick served
+  bool rate_lost = false;    // the gyro stream missed its deadline: actuators at rest
+  uint64_t actuators_rested = 0;
   int64_t wait_since = 0;
   std::string last_mode;
   last_mode.reserve(64);  // mode names are short: no heap when the mode changes
@@ -331,6 +393,8 @@ int run(node::NodeContext& ctx) {
                        jt.thruster, jt.t_ns, jt.tick);
       }
     }
+    msg::GimbalTelemetry gt{};
+    while (gimbal_tm.take(gt)) on_gimbal_report(gt);
     msg::DeviceHealth h{};
     while (device_health.take(h)) {
       if (commands == 0 && !pending) continue;  // the gateway's boot-time states: not a loss
@@ -435,6 +499,43 @@ int run(node::NodeContext& ctx) {
     }
     fdir_event(msg::FaultEventKind::detected, std::max(clock_now.t_ns, last_t_ns), clock_now.tick, st.publisher,
                node::StreamWatch::kind(c), m);
+    // Reaction: without the body rate the law's last output is a guess that grows old; every
+    // actuator is commanded to rest (wheel torques and joint torques 0, jets closed) until the
+    // gyro is back, and the law takes over again with its next sample.
+    if (c == C::deadline_missed && st.topic == "GyroSample" && !rate_lost) {
+      rate_lost = true;
+      ++actuators_rested;
+      const uint64_t k = std::max<uint64_t>(served_tick + 1, clock_now.tick);
+      const int64_t t = std::max(clock_now.t_ns, last_t_ns);
+      if (n_wheels > 0) {
+        msg::WheelCommand wc{};
+        wc.t_ns = t;
+        wc.tick = k;
+        wc.count = static_cast<uint8_t>(n_wheels);
+        if (!wheel_cmd.write(wc)) ctx.health->count_error();
+      }
+      if (n_jets > 0) {
+        msg::ThrusterCommand tc{};
+        tc.t_ns = t;
+        tc.tick = k;
+        tc.count = static_cast<uint8_t>(n_jets);
+        tc.isolate_mask = isolate_mask;
+        if (!jet_cmd.write(tc)) ctx.health->count_error();
+      }
+      if (n_joints > 0) {
+        msg::GimbalCommand gc{};
+        gc.t_ns = t;
+        gc.tick = k;
+        gc.count = static_cast<uint8_t>(n_joints);
+        if (!gimbal_cmd.write(gc)) ctx.health->count_error();
+      }
+      fdir_event(msg::FaultEventKind::reaction, t, k, st.publisher, "actuators_rested",
+                 "no body rate: wheel and joint torques 0, jets closed, until the gyro is back");
+    } else if (c == C::stream_back && st.topic == "GyroSample" && rate_lost) {
+      rate_lost = false;
+      fdir_event(msg::FaultEventKind::reaction, std::max(clock_now.t_ns, last_t_ns), clock_now.tick, st.publisher,
+                 "control_resumed", fmt::format("gyro back after {:.2f} s: the law commands again", seconds));
+    }
   };
 
   while (!node::stop_requested()) {
@@ -492,6 +593,16 @@ int run(node::NodeContext& ctx) {
     adcs::AdcsOutput out{};
     const int64_t law_t0 = node::monotonic_ns();
     law->step(in, out);
+    if (!gimbals.empty() && law->joint_command(joint_cmd)) {
+      // What the gimbal FDIR needs when the drive's report of tick k comes: the command of k
+      // and the independent residual (the antenna encoder the law tracked on).
+      const std::size_t slot = static_cast<std::size_t>(k % kGimbalSlots);
+      joint_cmd_tick[slot] = static_cast<int64_t>(k);
+      for (std::size_t j = 0; j < n_joints; ++j) {
+        joint_cmd_ring[slot][j] = joint_cmd[j];
+        joint_ind_ring[slot][j] = wrap_pi(joint_cmd[j] - in.joint_angle_rad[j]);
+      }
+    }
     law_exec.add(node::monotonic_ns() - law_t0);
     last_t_ns = in.t_ns;
     timing.poll(in.t_ns);
@@ -549,12 +660,19 @@ int run(node::NodeContext& ctx) {
   // Scenario metrics: input streams that missed their DDS deadline / lost their writer's liveliness.
   ctx.metrics.metric("dds_deadlines_missed", static_cast<double>(dds_deadlines_missed));
   ctx.metrics.metric("dds_liveliness_losses", static_cast<double>(dds_liveliness_losses));
+  ctx.metrics.metric("actuators_rested", static_cast<double>(actuators_rested));
   // Scenario metrics of the FDIR: units isolated, and whether the law ended in safe mode.
   ctx.metrics.metric("wheels_isolated", static_cast<double>(wheels_isolated));
   ctx.metrics.metric("jets_isolated", static_cast<double>(jets_isolated));
   ctx.metrics.counter("jet_residual_symptoms", static_cast<double>(jet_fdir.symptoms()));
   ctx.metrics.metric("fdir_mode_changes", static_cast<double>(fdir_mode_changes));
   ctx.metrics.metric("gimbals_isolated", static_cast<double>(gimbals_isolated));
+  if (!gimbals.empty()) {
+    ctx.metrics.metric("joint_residual_max_deg", joint_residual_max * 180.0 / M_PI);
+    ctx.metrics.counter("gimbal_residual_symptoms", static_cast<double>(gimbal_fdir.symptoms()));
+    ctx.metrics.metric("gimbal_residual_isolations", static_cast<double>(gimbal_residual_isolations));
+    ctx.metrics.metric("gimbal_encoder_faults", static_cast<double>(gimbal_encoder_faults));
+  }
   ctx.metrics.metric("safe_mode", last_mode == "safe" ? 1.0 : 0.0);
   ctx.metrics.counter("wheel_residual_symptoms", static_cast<double>(fdir.symptoms()));
   // The end-to-end figures also as scenario metrics, for criteria and `hil bench`.

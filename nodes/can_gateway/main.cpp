@@ -64,13 +64,14 @@ std::vector<uint8_t> value_bytes(const config::SdoWrite& w) {
 // word) when it publishes a tick whose answer never arrived: the values are the last received.
 using msg::kTelemetryStale;
 // Lockstep: how long (wall) a device may take to answer the n-th SYNC before its answer counts
-// as lost. Normally the answer is in within a millisecond; 250 ms rides through a loaded
-// two-core machine running several benches at once (seen: over 100 ms), and the first SYNCs,
+// as lost. Normally the answer is in within a millisecond; 400 ms rides through a loaded
+// two-core machine running several benches at once (seen: over 250 ms, once, while the flight
+// software restarted beside a full test suite), and the first SYNCs,
 // which find every process still warming up, get 2 s. On a slower machine (the vcan tier's
 // emulated VM: ticks of 35 ms, the slowest 400 ms) the window is 4 times the slowest recent
 // tick period, `slow_tick_ns` (a maximum decaying by 1 % per tick).
 constexpr int64_t lockstep_answer_window_ns(uint64_t n, int64_t slow_tick_ns) {
-  return std::max<int64_t>(n < 2 ? 2'000'000'000 : 250'000'000, 4 * slow_tick_ns);
+  return std::max<int64_t>(n < 2 ? 2'000'000'000 : 400'000'000, 4 * slow_tick_ns);
 }
 // Detections the gateway makes itself (besides the master's heartbeat and EMCY events):
 // Bus redundancy: the gateway's own node id and heartbeat (on the selected bus only), and what
@@ -707,7 +708,10 @@ int run(node::NodeContext& ctx) {
   // SYNC, so the bank stops at that tick), once; a bistable latch keeps its position.
   std::vector<bool> latch_shut(devices.size(), false);
   uint64_t latches_shut = 0;
+  uint8_t latch_mask_done = 0;  // the isolate_mask bits already acted on
   auto shut_latches = [&](uint8_t mask) {
+    if ((mask & ~latch_mask_done) == 0) return;  // nothing new asked: no walk
+    latch_mask_done = static_cast<uint8_t>(latch_mask_done | mask);
     for (std::size_t i = 0; i < devices.size(); ++i) {
       const auto& d = devices[i];
       if (d.kind != DeviceKind::thruster_valve || latch_shut[i]) continue;

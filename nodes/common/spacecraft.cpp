@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -17,6 +18,11 @@ Eigen::Vector3d ThrusterSpec::force_B_N() const {
 Eigen::Vector3d ThrusterSpec::torque_B_Nm(const Eigen::Vector3d& about_B_m) const {
   if (kind == Kind::kCouple) return thrust_N * arm_m * torque_direction_B;
   return (position_B_m - about_B_m).cross(force_B_N());
+}
+
+bool SpacecraftModel::same_torque(std::size_t a, std::size_t b) const {
+  const Eigen::Vector3d ta = thrusters.at(a).torque_B_Nm(com_B_m);
+  return (thrusters.at(b).torque_B_Nm(com_B_m) - ta).norm() <= 1e-9 * std::max(1.0, ta.norm());
 }
 
 namespace {

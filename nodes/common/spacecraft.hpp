@@ -143,6 +143,9 @@ struct SpacecraftModel {
   [[nodiscard]] std::size_t joint_count() const;
   /// [kg] central body plus appendages.
   [[nodiscard]] double total_mass_kg() const;
+  /// True when thrusters a and b give the same torque about the centre of mass (to 1e-9
+  /// relative): one can stand in for the other (a redundant jet).
+  [[nodiscard]] bool same_torque(std::size_t a, std::size_t b) const;
 };
 
 /// Loads and validates a spacecraft file. Throws ConfigError naming file, line and key for a

@@ -55,7 +55,8 @@ class StreamWatch {
     bool seen_alive = false;  ///< had a live writer once
     bool dead = false;        ///< liveliness lost, not back
     uint64_t taken_at_alarm = 0;
-    int64_t since_ns = 0;     ///< when the current episode began (monotonic)
+    int64_t silent_since_ns = 0;  ///< when the current deadline episode began (monotonic)
+    int64_t dead_since_ns = 0;    ///< when the current liveliness episode began (monotonic)
   };
 
   /// Watches `reader` (it must outlive this). Set-up only.
@@ -81,22 +82,22 @@ class StreamWatch {
       if (w.deadline_missed > s.deadline_seen && !s.silent) {
         s.silent = true;
         s.taken_at_alarm = taken;
-        s.since_ns = now_ns;
+        s.silent_since_ns = now_ns;
         on_change(Change::deadline_missed, s, 0.0);
       } else if (s.silent && taken > s.taken_at_alarm) {
         s.silent = false;
-        on_change(Change::stream_back, s, static_cast<double>(now_ns - s.since_ns) * 1e-9);
+        on_change(Change::stream_back, s, static_cast<double>(now_ns - s.silent_since_ns) * 1e-9);
       }
       s.deadline_seen = w.deadline_missed;
       if (w.writers_alive > 0) {
         if (s.dead) {
           s.dead = false;
-          on_change(Change::liveliness_back, s, static_cast<double>(now_ns - s.since_ns) * 1e-9);
+          on_change(Change::liveliness_back, s, static_cast<double>(now_ns - s.dead_since_ns) * 1e-9);
         }
         s.seen_alive = true;
       } else if (s.seen_alive && !s.dead) {
         s.dead = true;
-        s.since_ns = now_ns;
+        s.dead_since_ns = now_ns;
         on_change(Change::liveliness_lost, s, 0.0);
       }
     }

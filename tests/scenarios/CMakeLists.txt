@@ -37,6 +37,7 @@ set(HIL_FAULT_SCENARIOS
   dds_cutoff_lockstep
   can_bus_loss
   can_error_frames
+  gimbal_encoder_glitch
 )
 foreach(s IN LISTS HIL_FAULT_SCENARIOS)
   add_test(NAME scenario.faults.${s}

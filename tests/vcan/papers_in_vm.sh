@@ -5,9 +5,7 @@
 # Each SCENARIO runs with --can socketcan:vcan0 into RESULTS/<scenario name>/; then the short
 # skeleton on two redundant buses with bus B nominal (--can socketcan:vcan0 --can-b
 # socketcan:vcan1) into RESULTS/bus_b/, watched by candump on both interfaces. Prints each
-# run's wall time; exit 1 when a run failed, 3 for a missing tool or interface. Each run may
-# take 900 s of wall time: under TCG a lockstep run is slower than real time (gou_li_tracking's
-# 70 s of sim take about 180 s), beyond `hil run`'s default limit of 120 s + 2 x the duration.
+# run's wall time (run_scenarios.sh); exit 1 when a run failed, 3 for a missing tool or interface.
 set -u
 build=${1:?usage: papers_in_vm.sh BUILD_DIR RESULTS_DIR SCENARIO...}
 results=${2:?usage: papers_in_vm.sh BUILD_DIR RESULTS_DIR SCENARIO...}
@@ -18,18 +16,9 @@ rm -rf "$results"
 mkdir -p "$results"
 for i in vcan0 vcan1; do ip link show "$i" >/dev/null 2>&1 || { echo "papers_in_vm: no $i" >&2; exit 3; }; done
 command -v candump >/dev/null || { echo "papers_in_vm: candump not found" >&2; exit 3; }
+. "$here/run_scenarios.sh"
 rc=0
-for scenario in "$@"; do
-  name=$(basename "$scenario" .yaml)
-  t0=$(date +%s.%N)
-  "$build/bin/hil" run "$scenario" --can socketcan:vcan0 --out "$results/$name" --no-progress --no-plots \
-    --timeout 900 \
-    >"$results/$name.stdout" 2>"$results/$name.stderr"
-  r=$?
-  t1=$(date +%s.%N)
-  awk -v n="$name" -v a="$t0" -v b="$t1" -v r="$r" 'BEGIN { printf "papers_in_vm: %s exit %d in %.1f s wall\n", n, r, b - a }'
-  [ "$r" = 0 ] || { rc=1; cat "$results/$name.stdout"; tail -20 "$results/$name.stderr"; }
-done
+run_scenarios papers_in_vm "$build" "$results" 0 "$@" || rc=1
 candump -L vcan0 >"$results/bus_b.vcan0.log" 2>/dev/null &
 d0=$!
 candump -L vcan1 >"$results/bus_b.vcan1.log" 2>/dev/null &

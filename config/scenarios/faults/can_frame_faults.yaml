@@ -1,7 +1,7 @@
 # CAN frame faults on the walking-skeleton spacecraft while it damps its rate with two wheels,
 # injected in the gateway's fault channel (bus/can/fault_channel.hpp):
 #  - 20..23 s: 20 % of rw_x's TPDO1 (0x191, speed and torque) lost on their way to the gateway.
-#    In lockstep the gateway gives a missing answer up 250 ms after its SYNC (the heartbeat is
+#    In lockstep the gateway gives a missing answer up 400 ms after its SYNC (the heartbeat is
 #    fine, so the device is alive: one frame was lost), publishes the tick with the last values
 #    flagged stale and reports telemetry_lost;
 #    The flight software's wheel FDIR ignores the stale republications (no new measurement);

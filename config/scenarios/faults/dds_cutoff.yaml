@@ -45,6 +45,7 @@ criteria:
   - {name: deadline_within_1s, metric: fault_detection_latency_max_s, op: "<=", limit: 1.0}
   - {name: both_streams_late, metric: dds_deadlines_missed, op: ">=", limit: 2}
   - {name: liveliness_lost, metric: dds_liveliness_losses, op: ">=", limit: 2}
+  - {name: actuators_rested, metric: actuators_rested, op: ">=", limit: 1}   # no gyro: torques to 0
   - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
   - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}
   - {name: rate_reduced, metric: rate_reduction, op: ">=", limit: 1.5}

@@ -49,3 +49,8 @@ add_executable(test_jet_fdir test_jet_fdir.cpp)
 target_link_libraries(test_jet_fdir PRIVATE hil::adcs hil::test_support)
 hil_set_warnings(test_jet_fdir)
 gtest_discover_tests(test_jet_fdir PROPERTIES LABELS unit)
+
+add_executable(test_gimbal_fdir test_gimbal_fdir.cpp)
+target_link_libraries(test_gimbal_fdir PRIVATE hil::adcs hil::test_support)
+hil_set_warnings(test_gimbal_fdir)
+gtest_discover_tests(test_gimbal_fdir PROPERTIES LABELS unit)

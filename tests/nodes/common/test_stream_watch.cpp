@@ -78,6 +78,40 @@ TEST(StreamWatch, MissedDeadlineThenFlowingAgain) {
   EXPECT_GT(seen[0].seconds, 0.4);
 }
 
+// Both episodes at once (a writer gone: first its deadline, then its lease): each is timed from
+// its own start.
+TEST(StreamWatch, DeadlineAndLivelinessEpisodesAreTimedApart) {
+  dds::Participant pub(dds::test::test_domain());
+  dds::Participant sub(dds::test::test_domain());
+  const auto topic = dds::test::unique_topic("WatchedGyroBoth");
+  auto w = std::make_unique<dds::Writer<msg::GyroSample>>(pub, watched(100ms), topic);
+  dds::Reader<msg::GyroSample> r(sub, watched(100ms), topic);
+  ASSERT_TRUE(w->wait_matched(1, dds::test::kTimeout));
+  StreamWatch watch;
+  watch.add(r, "GyroSample", "sensors");
+  ASSERT_TRUE(w->write(msg::GyroSample{}));
+  auto seen = poll_until(watch, r, 1, 1s);  // silent: the deadline is missed
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].change, StreamWatch::Change::deadline_missed);
+  EXPECT_TRUE(poll_until(watch, r, 1, 700ms).empty());
+  w.reset();  // and then gone: its liveliness is lost
+  seen = poll_until(watch, r, 1, 3s);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].change, StreamWatch::Change::liveliness_lost);
+  w = std::make_unique<dds::Writer<msg::GyroSample>>(pub, watched(100ms), topic);
+  ASSERT_TRUE(w->wait_matched(1, dds::test::kTimeout));
+  ASSERT_TRUE(w->write(msg::GyroSample{}));
+  seen = poll_until(watch, r, 2, 3s);
+  ASSERT_EQ(seen.size(), 2u);
+  double back = 0, alive = 0;
+  for (const auto& x : seen) {
+    if (x.change == StreamWatch::Change::stream_back) back = x.seconds;
+    if (x.change == StreamWatch::Change::liveliness_back) alive = x.seconds;
+  }
+  // The silence began 0.7 s or more before the writer went: the stream's episode is the longer one.
+  EXPECT_GT(back, alive + 0.5) << "stream back after " << back << " s, alive again after " << alive << " s";
+}
+
 TEST(StreamWatch, WriterGoneIsLivelinessLostAndANewOneBringsItBack) {
   dds::Participant pub(dds::test::test_domain());
   dds::Participant sub(dds::test::test_domain());
