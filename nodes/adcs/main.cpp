@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "nodes/adcs/gimbal_fdir.hpp"
 #include "nodes/adcs/jet_fdir.hpp"
@@ -322,6 +323,13 @@ int run(node::NodeContext& ctx) {
       sensor_nodes.empty() ? 0.0 : sensor_nodes.front()->sensors.gyro_noise_rad_s, period_s);
   if (lockstep) monitor_cfg.confirm_periods = 0.0;  // no backlog in lockstep: ticks alone decide "lost"
   adcs::SensorMonitor sensor_monitor(monitor_cfg);
+  // A restarted flight software first serves the samples kept for late joiners, in a burst,
+  // and each stream's history comes on its own time (the gyro's may be served while the star
+  // tracker's is still on its way): no evidence of a lost sensor. The monitor judges the
+  // samples from a few ticks past the plant's tick at the restart.
+  constexpr uint64_t kRestartSettleTicks = 5;
+  bool monitor_from_known = std::getenv("HIL_RESTART") == nullptr;
+  uint64_t monitor_from_tick = 0;
   auto publish_sensor_detections = [&] {
     adcs::SensorDetection d;
     while (sensor_monitor.pop(d)) {
@@ -346,7 +354,7 @@ int run(node::NodeContext& ctx) {
       have_att = true;
       // Not before the first tick is served, nor samples older than it: a restarted flight
       // software first drains the samples kept for late joiners, out of order.
-      if (commands > 0 && a.tick >= served_tick) {
+      if (commands > 0 && a.tick >= served_tick && monitor_from_known && a.tick >= monitor_from_tick) {
         sensor_monitor.on_attitude(a, node::monotonic_ns());
         publish_sensor_detections();
       }
@@ -442,7 +450,7 @@ int run(node::NodeContext& ctx) {
       }
       pending = g;
       wait_since = node::monotonic_ns();
-      if (commands > 0 && g.tick >= served_tick) {
+      if (commands > 0 && g.tick >= served_tick && monitor_from_known && g.tick >= monitor_from_tick) {
         sensor_monitor.on_gyro(g, wait_since);
         publish_sensor_detections();
       }
@@ -543,7 +551,13 @@ int run(node::NodeContext& ctx) {
     drain();
     {
       msg::SimClock c{};
-      while (sim_clock.take(c)) clock_now = c;
+      while (sim_clock.take(c)) {
+        clock_now = c;
+        if (!monitor_from_known) {  // restarted: judge the sensor streams from the first live ticks on
+          monitor_from_tick = c.tick + kRestartSettleTicks;
+          monitor_from_known = true;
+        }
+      }
     }
     // The run's last tick served: the streams stop one by one as the stack goes down.
     if (served_tick + 1 >= sc_ticks) stream_watch.stop();

@@ -217,8 +217,6 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     }
     return on;
   };
-  // One SYNC as a tick: the plant's inputs, the physics (through the node when powered),
-  // the effect.
   // Bus redundancy (ECSS-E-ST-50-15C style; object kBusRedundancy, see the header).
   uint64_t bus_toggles = 0, standby_frames = 0, standby_syncs = 0, self_steps = 0, duplicate_syncs = 0;
   uint8_t last_answered_counter = 0;  // of the last SYNC processed on the active bus
@@ -243,6 +241,8 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       if (((v >> 16) & 0x7Fu) == master_id && (v & 0xFFFFu) != 0) toggle_window_ns = int64_t{v & 0xFFFFu} * 1'000'000;
     }
   };
+  // One SYNC as a tick: the plant's inputs, the physics (through the node when powered),
+  // the effect. clock_only: a SYNC heard on the standby bus (the model steps, no PDO).
   auto run_sync = [&](const can_frame& f, int64_t now, bool on, bool clock_only) {
     const auto counter = canopen::decode_sync(f, sync_id);
     if (!counter) {
