@@ -20,6 +20,7 @@
 #include "bus/can/fault_channel.hpp"
 #include "bus/can/redundant_channel.hpp"
 #include "bus/canopen/sync.hpp"
+#include "nodes/can_gateway/answer_lateness.hpp"
 #include "nodes/can_gateway/device_bridge.hpp"
 #include "nodes/can_gateway/master_link.hpp"
 #include "nodes/common/faults.hpp"
@@ -83,8 +84,8 @@ constexpr uint8_t kMasterNodeId = 0x01;
 constexpr uint16_t kMasterHeartbeatMs = 100;
 constexpr uint16_t kDeviceToggleWindowMs = 1000;
 constexpr uint8_t kDeviceMaxToggles = 4;
-constexpr int64_t kLateHopNs = 50'000'000;   // telemetry_late: a set this long after its SYNC
-                                             // (or twice the slowest recent tick period) ...
+constexpr int64_t kLateHopNs = 50'000'000;   // telemetry_late: a set this far behind the fastest
+                                             // other device's answer to its SYNC (answer_lateness.hpp) ...
 constexpr int kLateSetsInARow = 3;           // ... so many times in a row
 constexpr uint64_t kRejectedPerWindow = 2;   // frames_rejected: malformed frames of a device per window
 constexpr uint64_t kForeignPerWindow = 20;   // babbling: frames of ids 0x001..0x07F per window
@@ -203,9 +204,11 @@ int run(node::NodeContext& ctx) {
   for (auto& r : rejected_by) r = 0;
   std::atomic<uint64_t> foreign_rx{0};  // frames of ids 0x001..0x07F
   std::atomic<int64_t> slow_tick_ns{0};  // decaying maximum of the wall time between SYNCs
-  std::vector<int> late_run(bridges.size(), 0);  // sets in a row later than kLateHopNs (tel_mutex)
-  std::vector<std::atomic<int64_t>> late_pending(bridges.size());  // [ns] hop of the set that made the run
-  for (auto& l : late_pending) l = 0;
+  can_gateway::LatenessJudge lateness(bridges.size(), ctx.scenario.ticks + 16, kLateHopNs, kLateSetsInARow);  // tel_mutex
+  struct LateRun {
+    std::atomic<int64_t> hop_ns{0}, behind_ns{0};  // [ns] the set that made the run (0: none pending)
+  };
+  std::vector<LateRun> late_pending(bridges.size());
   auto device_of_id = [&](uint32_t id) -> int {
     for (std::size_t i = 0; i < devices.size(); ++i) {
       if (devices[i].node_id == (id & 0x7Fu)) return static_cast<int>(i);
@@ -322,9 +325,11 @@ int run(node::NodeContext& ctx) {
             if (n < sync_sent_ns.size()) {
               const int64_t hop = node::monotonic_ns() - sync_sent_ns[n];
               can_hop[bi].add(hop);
-              const int64_t late_ns = std::max<int64_t>(kLateHopNs, 2 * slow_tick_ns.load(std::memory_order_relaxed));
-              late_run[bi] = hop > late_ns ? late_run[bi] + 1 : 0;
-              if (late_run[bi] == kLateSetsInARow) late_pending[bi] = hop;
+              const int64_t absolute_ns = std::max<int64_t>(kLateHopNs, 2 * slow_tick_ns.load(std::memory_order_relaxed));
+              if (const auto v = lateness.on_answer(bi, n, hop, absolute_ns); v.detection) {
+                late_pending[bi].behind_ns = v.behind_ns;
+                late_pending[bi].hop_ns = hop;
+              }
             }
             if (n < sync_ticks.size()) {
               publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second);
@@ -993,6 +998,7 @@ int run(node::NodeContext& ctx) {
                            std::memory_order_relaxed);
       }
       sync_sent_ns.push_back(now);
+      lateness.on_sync();
     }
     last_sync = canopen::encode_sync(canopen::kSyncCobIdDefault, static_cast<uint8_t>(newest % 240u + 1u));
     any_sync = true;
@@ -1005,7 +1011,7 @@ int run(node::NodeContext& ctx) {
   //    heartbeat is fine lost that answer (a frame fault): the tick's telemetry goes out with the
   //    last values, flagged kTelemetryStale, so the flight software does not wait for it, and the
   //    device's next set answers the next SYNC (telemetry_lost);
-  //  - telemetry_late: kLateSetsInARow sets in a row later than kLateHopNs after their SYNC;
+  //  - telemetry_late: kLateSetsInARow sets in a row more than kLateHopNs behind the other devices';
   //  - frames_rejected: kRejectedPerWindow malformed frames of one device within a window;
   //  - babbling: kForeignPerWindow frames within a window on ids 0x001..0x07F, which no node sends.
   const bool lockstep_run = ctx.scenario.time.mode == config::TimeMode::lockstep;
@@ -1045,16 +1051,18 @@ int run(node::NodeContext& ctx) {
       }
     }
     for (std::size_t i = 0; i < bridges.size(); ++i) {
-      const int64_t hop = late_pending[i].exchange(0);
+      const int64_t behind = late_pending[i].behind_ns.load();
+      const int64_t hop = late_pending[i].hop_ns.exchange(0);
       if (hop == 0) continue;
       ++detections_late;
       node::heap::Pause pause;
       fault_event(msg::FaultEventKind::detected, "", bridges[i].device().name(), "telemetry_late",
-                  fmt::format("node {}: {} telemetry sets in a row later than {} ms after their SYNC (last {:.1f} ms)",
+                  fmt::format("node {}: {} telemetry sets in a row more than {} ms behind the other devices' "
+                              "(last {:.1f} ms after its SYNC, {:.1f} ms behind)",
                               bridges[i].device().node_id, kLateSetsInARow, kLateHopNs / 1'000'000,
-                              static_cast<double>(hop) * 1e-6));
-      spdlog::warn("device {}: telemetry late ({:.1f} ms after its SYNC)", bridges[i].device().name(),
-                   static_cast<double>(hop) * 1e-6);
+                              static_cast<double>(hop) * 1e-6, static_cast<double>(behind) * 1e-6));
+      spdlog::warn("device {}: telemetry late ({:.1f} ms after its SYNC, {:.1f} ms behind the other devices')",
+                   bridges[i].device().name(), static_cast<double>(hop) * 1e-6, static_cast<double>(behind) * 1e-6);
     }
     for (std::size_t i = 0; i < devices.size(); ++i) {
       const uint64_t got = rejected_by[i] - rejected_mark[i];

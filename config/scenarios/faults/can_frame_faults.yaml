@@ -9,13 +9,13 @@
 #    behind the CRC (a wire bit error would be caught by it): the drive applies what it decoded,
 #    and the flight software's drive residual (the torque the wheel reports applying against the
 #    one commanded) isolates rw_y. The law here (two-wheel damping) does not reconfigure.
-# A delayed TPDO (can_frame_delay) is left out: CANopen numbers no synchronous TPDO, and a late
-# set can be counted against the wrong SYNC or even be seen as another device's lateness (seen:
-# telemetry_late on rw_x for a delay on rw_y); the delay itself is covered by the fault
-# channel's frame tests.
+#  - 35..38 s: every TPDO1 of rw_x delayed 150 ms on its way to the gateway (a congested
+#    transceiver queue). In lockstep the gateway waits for the late set (its answer window is
+#    400 ms), so each set still answers its own SYNC; three sets in a row more than 50 ms behind
+#    rw_y's answers to the same SYNCs make telemetry_late on rw_x.
 # The same frames are hit on every run (the rules' streams are seeded by the faults' names).
 scenario: can_frame_faults
-description: skeleton damping with lost, corrupted and late CAN frames
+description: skeleton damping with lost, late and corrupted CAN frames
 spacecraft: ../../spacecraft/two_wheel_skeleton.yaml
 duration_s: 95
 time:
@@ -44,11 +44,13 @@ nodes:
 faults:
   - {name: rw_x_tpdo_lost, target: rw_x, kind: can_frame_drop, at_s: 20, until_s: 23,
      params: {fraction: 0.2, ids: [0x191], direction: rx}}
+  - {name: rw_x_tpdo_late, target: rw_x, kind: can_frame_delay, at_s: 35, until_s: 38,
+     params: {delay_ms: 150, ids: [0x191], direction: rx}}
   - {name: rw_y_cmd_corrupt, target: rw_y, kind: can_frame_corrupt, at_s: 60, until_s: 62,
      params: {bits: 4, ids: [0x212], direction: tx}}
 criteria:
-  - {name: all_injected, metric: faults_injected, op: ">=", limit: 2}
-  - {name: all_detected, metric: faults_detected, op: ">=", limit: 2}
+  - {name: all_injected, metric: faults_injected, op: ">=", limit: 3}
+  - {name: all_detected, metric: faults_detected, op: ">=", limit: 3}
   - {name: detected_within_1s, metric: fault_detection_latency_max_s, op: "<=", limit: 1.0}
   - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
   - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}

@@ -1,0 +1,64 @@
+#pragma once
+// Telemetry lateness (the gateway's telemetry_late detector), judged against the device's peers.
+//
+// A device's answer to a SYNC is late by how much later it completes than the fastest other
+// device's answer to the same SYNC. A loaded machine slows every device's answer alike; a fault
+// on one device's frames (can_frame_delay, a congested transceiver) slows only its own. A device
+// that answers a SYNC first, or has no peer, is judged by the absolute rule the caller gives
+// (a floor, or twice the slowest recent tick period). That rule alone hid a steady delay after
+// one set: the delayed answers made the ticks slower, and the slower ticks raised the threshold.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hil::can_gateway {
+
+class LatenessJudge {
+ public:
+  /// `late_ns`: how far behind the fastest peer a set is late; `in_a_row`: late sets in a row that
+  /// make a detection; `syncs`: SYNCs the run sends (reserved: no heap in the loop).
+  LatenessJudge(std::size_t devices, std::size_t syncs, int64_t late_ns, int in_a_row)
+      : late_ns_(late_ns), in_a_row_(in_a_row), run_(devices, 0) {
+    fastest_.reserve(syncs);
+  }
+
+  /// A SYNC left: its answers are judged from now on (SYNCs are numbered 0, 1, ... as sent).
+  void on_sync() { fastest_.push_back(kNone); }
+
+  struct Verdict {
+    bool detection = false;  ///< this set completes a run of `in_a_row` late sets
+    bool late = false;       ///< this set is late
+    int64_t behind_ns = 0;   ///< [ns] behind the fastest peer's answer (0 if it has none)
+  };
+
+  /// Device `i`'s set answering SYNC `n` completed `hop_ns` after it; `absolute_late_ns` judges it
+  /// when no other device has answered SYNC `n` yet.
+  Verdict on_answer(std::size_t i, uint64_t n, int64_t hop_ns, int64_t absolute_late_ns) {
+    Verdict v;
+    if (i >= run_.size() || n >= fastest_.size()) return v;
+    int64_t& fastest = fastest_[n];
+    if (fastest == kNone) {
+      v.late = hop_ns > absolute_late_ns;
+      fastest = hop_ns;
+    } else {
+      v.behind_ns = std::max<int64_t>(0, hop_ns - fastest);
+      v.late = v.behind_ns > late_ns_;
+      fastest = std::min(fastest, hop_ns);
+    }
+    run_[i] = v.late ? run_[i] + 1 : 0;
+    v.detection = run_[i] == in_a_row_;
+    return v;
+  }
+
+  [[nodiscard]] int64_t late_ns() const noexcept { return late_ns_; }
+
+ private:
+  static constexpr int64_t kNone = -1;
+  int64_t late_ns_;
+  int in_a_row_;
+  std::vector<int> run_;           // late sets in a row, per device
+  std::vector<int64_t> fastest_;   // [ns] fastest answer to each SYNC so far (kNone: none yet)
+};
+
+}  // namespace hil::can_gateway
