@@ -61,4 +61,37 @@ class LatenessJudge {
   std::vector<int64_t> fastest_;   // [ns] fastest answer to each SYNC so far (kNone: none yet)
 };
 
+/// Real time: which SYNC a set answers. Counting (the n-th complete set answers the n-th SYNC)
+/// holds while no set is lost, but one lost set shifts every later one by a SYNC, and no
+/// synchronous TPDO says which SYNC it answers (CiA 301 relies on the synchronous window,
+/// 0x1007, for that). A set that completes after newer SYNCs left, lagging by the same number
+/// of SYNCs `in_a_row` sets in a row, is a shift: the device answers every SYNC in time and the
+/// count is what lags. A single late answer lags once; a device answering SYNCs queued while it
+/// was stopped answers faster than they come, so its lag shrinks set by set.
+class ShiftJudge {
+ public:
+  ShiftJudge(std::size_t devices, int in_a_row) : in_a_row_(in_a_row), lag_(devices, 0), run_(devices, 0) {}
+
+  /// Device `i` completed a set while `lag` newer SYNCs than the one it answers by count had
+  /// left. Returns the SYNCs to skip (the lost sets; 0: keep counting).
+  uint64_t on_set(std::size_t i, uint64_t lag) {
+    if (i >= run_.size()) return 0;
+    if (lag == 0) {
+      run_[i] = 0;
+    } else {
+      run_[i] = lag == lag_[i] ? run_[i] + 1 : 1;
+    }
+    lag_[i] = lag;
+    if (run_[i] < in_a_row_) return 0;
+    run_[i] = 0;
+    lag_[i] = 0;
+    return lag;
+  }
+
+ private:
+  int in_a_row_;
+  std::vector<uint64_t> lag_;
+  std::vector<int> run_;
+};
+
 }  // namespace hil::can_gateway

@@ -9,7 +9,8 @@
 /// (mapped objects without a binding are sent as 0, dummies as 0). Per received frame:
 /// on_tpdo() decodes the bound telemetry fields into telemetry(). The device answers every SYNC
 /// with one set of synchronous TPDOs (transmission type 1) in order, so the n-th complete set
-/// (sets(), counted from 0) answers the n-th SYNC the gateway sent, however late it arrives. A
+/// (sets(), counted from 0) answers the n-th SYNC the gateway sent, however late it arrives
+/// (the gateway moves the count on with resync() when sets were lost: answer_lateness.hpp). A
 /// synchronous TPDO arriving twice before its set is complete means one of the set was lost: the
 /// set is given up (incomplete_sets()) and the new frame starts the next one.
 ///

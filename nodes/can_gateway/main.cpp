@@ -204,6 +204,13 @@ int run(node::NodeContext& ctx) {
   for (auto& r : rejected_by) r = 0;
   std::atomic<uint64_t> foreign_rx{0};  // frames of ids 0x001..0x07F
   std::atomic<int64_t> slow_tick_ns{0};  // decaying maximum of the wall time between SYNCs
+  const bool lockstep_run = ctx.scenario.time.mode == config::TimeMode::lockstep;
+  // Real time: sets counted for the wrong SYNC after a lost one (answer_lateness.hpp).
+  constexpr int kShiftedSetsInARow = 3;
+  can_gateway::ShiftJudge shifts(bridges.size(), kShiftedSetsInARow);  // tel_mutex
+  std::vector<std::atomic<uint64_t>> shifted_pending(bridges.size());  // the count it was moved to (0: none)
+  for (auto& p : shifted_pending) p = 0;
+  uint64_t sets_skipped = 0;  // tel_mutex
   can_gateway::LatenessJudge lateness(bridges.size(), ctx.scenario.ticks + 16, kLateHopNs, kLateSetsInARow);  // tel_mutex
   struct LateRun {
     std::atomic<int64_t> hop_ns{0}, behind_ns{0};  // [ns] the set that made the run (0: none pending)
@@ -320,9 +327,24 @@ int run(node::NodeContext& ctx) {
             ++rejected_by[bi];
             if (rejected++ < 10) spdlog::warn("malformed TPDO 0x{:03x} from node {} (dlc {})", id, b.node_id(), rx.frame.can_dlc);
           } else if (b.tick_complete()) {
-            // The n-th complete set answers the n-th SYNC sent.
-            const uint64_t n = b.sets();
-            if (n < sync_sent_ns.size()) {
+            // The n-th complete set answers the n-th SYNC sent ...
+            uint64_t n = b.sets();
+            // ... unless, in real time, sets were lost: the count then lags the SYNCs by as many.
+            const uint64_t lag = sync_sent_ns.size() > n + 1 ? sync_sent_ns.size() - 1 - n : 0;
+            bool lagging = false;
+            if (!lockstep_run) {
+              const uint64_t skip = shifts.on_set(bi, lag);
+              lagging = lag > 0 && skip == 0;
+              if (skip > 0) {
+                for (uint64_t k = n; k < n + skip && k < sync_ticks.size(); ++k) {
+                  publish_telemetry(b, sync_ticks[k].first, sync_ticks[k].second, true);
+                }
+                shifted_pending[bi] = n + skip;
+                sets_skipped += skip;
+                n += skip;
+              }
+            }
+            if (n < sync_sent_ns.size() && !lagging) {  // a lagging set's hop is not its own
               const int64_t hop = node::monotonic_ns() - sync_sent_ns[n];
               can_hop[bi].add(hop);
               const int64_t absolute_ns = std::max<int64_t>(kLateHopNs, 2 * slow_tick_ns.load(std::memory_order_relaxed));
@@ -333,10 +355,13 @@ int run(node::NodeContext& ctx) {
             }
             if (n < sync_ticks.size()) {
               publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second);
-            } else if (unattributed++ < 10) {
-              spdlog::warn("telemetry set {} of node {} answers no SYNC sent", n, b.node_id());
+              b.resync(n + 1);
+            } else {
+              // Counted past the SYNCs sent (a lag that was lateness after all): dropped, and
+              // the count stays, so the answer to the next SYNC is counted for it.
+              b.resync(n);
+              if (unattributed++ < 10) spdlog::warn("telemetry set {} of node {} answers no SYNC sent", n, b.node_id());
             }
-            b.next_set();
             if (n == 2) node::heap::watch_this_thread();  // this thread is warmed up too
           }
           break;
@@ -386,6 +411,19 @@ int run(node::NodeContext& ctx) {
   std::vector<bool> needs_restart(devices.size(), false);
   std::vector<bool> telemetry_lost(devices.size(), false);
   std::vector<uint64_t> resynced_at(devices.size(), 0);  // lockstep: SYNCs sent when its missed sets were given up
+  // Lockstep: device i's answers to the SYNCs before `upto` are given up: they go out stale (the
+  // last values, kTelemetryStale), and its next set answers SYNC `upto`. Caller holds tel_mutex.
+  uint64_t sets_given_up = 0;
+  auto give_up_sets = [&](std::size_t i, uint64_t upto) -> uint64_t {
+    auto& b = bridges[i];
+    uint64_t given_up = 0;
+    for (uint64_t n = b.sets(); n < upto && n < sync_ticks.size(); ++n, ++given_up) {
+      publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second, true);
+    }
+    b.resync(upto);
+    resynced_at[i] = upto;
+    return given_up;
+  };
   auto fault_event = [&](msg::FaultEventKind what, const std::string& fault, const std::string& target,
                          const std::string& kind, const std::string& message) {
     if (fault_events.write(msg::make_fault_event(what, last_t_ns, last_tick, ctx.opts.name, fault, target, kind, message))) {
@@ -397,7 +435,7 @@ int run(node::NodeContext& ctx) {
   // times out on it while the device goes on beating on the standby bus. The gateway then talks
   // on the other bus (its own heartbeat with it, which the devices toggle by), once per loss:
   // the other devices' timeouts on the lost bus are part of it.
-  uint64_t bus_switches = 0, bus_timeouts_absorbed = 0, syncs_repeated = 0, sets_given_up_at_sync = 0;
+  uint64_t bus_switches = 0, bus_timeouts_absorbed = 0, syncs_repeated = 0;
   int64_t last_switch_ns = 0;
   can_frame last_sync{};  // the last SYNC sent (flush), repeated on the new bus after a switch
   bool any_sync = false;
@@ -416,20 +454,18 @@ int run(node::NodeContext& ctx) {
     last_switch_ns = now;
     const std::string lost = bus_target(from), taken = bus_target(to);
     // At once on the new bus: the gateway's heartbeat (the devices toggle on hearing it there
-    // while their bus is silent), then the last SYNC again if some device has not answered it,
-    // for it may have gone out on the lost bus. A device that did answer it ignores the repeat
-    // (same counter); one that missed it answers it now.
+    // while their bus is silent), then the last SYNC again, for it may have gone out on the lost
+    // bus. A device that did answer it ignores the repeat (same counter); one that missed it
+    // answers it now, and steps the tick the plant waits for. Always: an answer the gateway gave
+    // up on (published stale) does not mean the device ever saw that SYNC (seen: a run stalled
+    // when the give-up came 1 ms before the switch), and a late answer to the repeat is
+    // dropped, not counted for the next SYNC.
     can_frame hb{};
     hb.can_id = 0x700u + kMasterNodeId;
     hb.can_dlc = 1;
     hb.data[0] = static_cast<uint8_t>(canopen::NmtState::operational);
     (void)can->send(hb);
-    bool unanswered = false;
-    {
-      std::lock_guard lock(tel_mutex);
-      for (const auto& b : bridges) unanswered |= b.has_synchronous_telemetry() && b.sets() < sync_sent_ns.size();
-    }
-    if (any_sync && unanswered) {
+    if (any_sync) {
       (void)can->send(last_sync);
       ++syncs_repeated;
     }
@@ -948,12 +984,7 @@ int run(node::NodeContext& ctx) {
         // set answers the next SYNC. Left to detect() (on the service timer) the answer to that
         // next SYNC could arrive first and be counted against the SYNC it missed.
         std::lock_guard lock(tel_mutex);
-        for (uint64_t n = b.sets(); n < sync_sent_ns.size() && n < sync_ticks.size(); ++n) {
-          publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second, true);
-          ++sets_given_up_at_sync;
-        }
-        b.resync(sync_sent_ns.size());
-        resynced_at[i] = sync_sent_ns.size();
+        sets_given_up += give_up_sets(i, sync_sent_ns.size());
       }
       const bool lost = lockstep ? late > 0 : late >= kTelemetryLostSyncs && unanswered_for(b) > silent_ns;
       if (lost && !telemetry_lost[i]) {
@@ -1014,8 +1045,7 @@ int run(node::NodeContext& ctx) {
   //  - telemetry_late: kLateSetsInARow sets in a row more than kLateHopNs behind the other devices';
   //  - frames_rejected: kRejectedPerWindow malformed frames of one device within a window;
   //  - babbling: kForeignPerWindow frames within a window on ids 0x001..0x07F, which no node sends.
-  const bool lockstep_run = ctx.scenario.time.mode == config::TimeMode::lockstep;
-  uint64_t sets_given_up = 0, detections_rejected = 0, detections_babbling = 0, detections_late = 0;
+  uint64_t detections_rejected = 0, detections_babbling = 0, detections_late = 0;
   std::vector<uint64_t> rejected_mark(devices.size(), 0);
   std::vector<bool> rejected_alarm(devices.size(), false);
   uint64_t foreign_mark = 0;
@@ -1033,13 +1063,11 @@ int run(node::NodeContext& ctx) {
           std::lock_guard lock(tel_mutex);
           n = b.sets();
           if (n < sync_sent_ns.size() && n < sync_ticks.size() && now - sync_sent_ns[n] > lockstep_answer_window_ns(n, slow_tick_ns.load())) {
-            publish_telemetry(b, sync_ticks[n].first, sync_ticks[n].second, true);
-            b.resync(n + 1);
+            sets_given_up += give_up_sets(i, n + 1);
             gave_up = true;
           }
         }
         if (!gave_up) continue;
-        ++sets_given_up;
         if (telemetry_lost[i]) continue;
         telemetry_lost[i] = true;
         node::heap::Pause pause;
@@ -1049,6 +1077,20 @@ int run(node::NodeContext& ctx) {
         spdlog::warn("device {} (node {}): no answer to SYNC {} (heartbeat fine): telemetry published stale",
                      b.device().name(), b.device().node_id, n);
       }
+    }
+    for (std::size_t i = 0; i < bridges.size(); ++i) {  // real time: sets counted for the wrong SYNC
+      const uint64_t moved_to = shifted_pending[i].exchange(0);
+      if (moved_to == 0) continue;
+      resynced_at[i] = moved_to;
+      if (telemetry_lost[i]) continue;
+      telemetry_lost[i] = true;
+      node::heap::Pause pause;
+      fault_event(msg::FaultEventKind::detected, "", bridges[i].device().name(), "telemetry_lost",
+                  fmt::format("node {}: its last {} sets came a SYNC late each: a set was lost, the later ones answer "
+                              "the SYNC after; counted from SYNC {} on, the skipped one(s) published stale",
+                              bridges[i].device().node_id, kShiftedSetsInARow, moved_to));
+      spdlog::warn("device {} (node {}): a telemetry set was lost (the count lagged the SYNCs): counted from SYNC {} on",
+                   bridges[i].device().name(), bridges[i].device().node_id, moved_to);
     }
     for (std::size_t i = 0; i < bridges.size(); ++i) {
       const int64_t behind = late_pending[i].behind_ns.load();
@@ -1191,7 +1233,11 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("can_fault_delay_overflows", static_cast<double>(fs.overflowed));
   ctx.metrics.counter("can_babbling_frames_sent", static_cast<double>(babbled));
   ctx.metrics.counter("can_foreign_frames_rx", static_cast<double>(foreign_rx));
-  ctx.metrics.counter("telemetry_sets_given_up", static_cast<double>(sets_given_up + sets_given_up_at_sync));
+  ctx.metrics.counter("telemetry_sets_given_up", static_cast<double>(sets_given_up));
+  {
+    std::lock_guard lock(tel_mutex);
+    ctx.metrics.counter("telemetry_sets_skipped", static_cast<double>(sets_skipped));
+  }
   ctx.metrics.counter("detections_telemetry_late", static_cast<double>(detections_late));
   ctx.metrics.counter("detections_frames_rejected", static_cast<double>(detections_rejected));
   ctx.metrics.counter("detections_babbling", static_cast<double>(detections_babbling));

@@ -23,6 +23,7 @@ set(HIL_FAULT_SCENARIOS
   valve_stuck_open
   wheel_faults
   can_frame_faults
+  can_frame_faults_realtime
   can_bus_off
   process_kill_restart
   process_kill_lockstep

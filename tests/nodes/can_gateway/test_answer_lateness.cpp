@@ -6,6 +6,7 @@
 namespace {
 
 using hil::can_gateway::LatenessJudge;
+using hil::can_gateway::ShiftJudge;
 constexpr int64_t kMs = 1'000'000;
 
 // Two devices; device 1's answers delayed by 150 ms on a machine whose ticks became slow too
@@ -67,6 +68,36 @@ TEST(LatenessJudge, AnswersToUnsentSyncsAreNotJudged) {
   j.on_sync();
   EXPECT_FALSE(j.on_answer(5, 0, 900 * kMs, 50 * kMs).late);
   EXPECT_TRUE(j.on_answer(0, 0, 900 * kMs, 50 * kMs).detection);
+}
+
+// A lost set: every later set completes one SYNC after the one it answers by count. The third
+// such set in a row moves the count on by one.
+TEST(ShiftJudge, ALagOfOneThreeSetsInARowIsALostSet) {
+  ShiftJudge j(2, 3);
+  EXPECT_EQ(j.on_set(0, 0), 0u);
+  EXPECT_EQ(j.on_set(0, 1), 0u);
+  EXPECT_EQ(j.on_set(1, 0), 0u);  // the other device is not concerned
+  EXPECT_EQ(j.on_set(0, 1), 0u);
+  EXPECT_EQ(j.on_set(0, 1), 1u);
+  EXPECT_EQ(j.on_set(0, 0), 0u);  // counted right from then on
+  EXPECT_EQ(j.on_set(0, 1), 0u);  // a new run starts afresh
+}
+
+// One late answer lags once; a device answering SYNCs queued while it was stopped lags less and
+// less (it answers faster than the SYNCs come): neither is a shift.
+TEST(ShiftJudge, LateAnswersAndCatchUpBurstsAreNoShift) {
+  ShiftJudge j(1, 3);
+  EXPECT_EQ(j.on_set(0, 1), 0u);
+  EXPECT_EQ(j.on_set(0, 0), 0u);
+  EXPECT_EQ(j.on_set(0, 1), 0u);
+  EXPECT_EQ(j.on_set(0, 0), 0u);
+  for (uint64_t lag = 15; lag > 0; --lag) EXPECT_EQ(j.on_set(0, lag), 0u) << "lag " << lag;
+  EXPECT_EQ(j.on_set(0, 0), 0u);
+  // Two sets lost: a lag of 2, three times.
+  EXPECT_EQ(j.on_set(0, 2), 0u);
+  EXPECT_EQ(j.on_set(0, 2), 0u);
+  EXPECT_EQ(j.on_set(0, 2), 2u);
+  EXPECT_EQ(j.on_set(7, 2), 0u);  // no such device
 }
 
 }  // namespace
