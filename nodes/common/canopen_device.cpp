@@ -241,6 +241,12 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
       if (((v >> 16) & 0x7Fu) == master_id && (v & 0xFFFFu) != 0) toggle_window_ns = int64_t{v & 0xFFFFu} * 1'000'000;
     }
   };
+  // The tick stepped as a clock, not as a frame the node received (a SYNC on the standby bus,
+  // a node off the bus, a tick no SYNC asks for): the model steps with its last setpoints.
+  auto clock_step = [&](int64_t now) {
+    model_.begin_sync(tick);
+    model_.step(tick, node.state() == canopen::NmtState::operational, now);
+  };
   // One SYNC as a tick: the plant's inputs, the physics (through the node when powered),
   // the effect. clock_only: a SYNC heard on the standby bus (the model steps, no PDO).
   auto run_sync = [&](const can_frame& f, int64_t now, bool on, bool clock_only) {
@@ -276,12 +282,10 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     if (clock_only) {
       // A SYNC heard on the standby bus: the emulation's clock, not a frame for the node (its
       // PDOs and SDOs are on the other bus). The model steps with its last setpoints.
-      model_.begin_sync(tick);
-      model_.step(tick, node.state() == canopen::NmtState::operational, now);
+      clock_step(now);
     } else if (on && !update_bus_off(now)) {
       // Off the bus: the SYNC is the emulation's clock, not a frame the node received.
-      model_.begin_sync(tick);
-      model_.step(tick, node.state() == canopen::NmtState::operational, now);
+      clock_step(now);
       bus_off_dropped += node.tx().size();
       node.tx().clear();
     } else if (on) {
@@ -331,8 +335,7 @@ int CanopenDevice::run(const std::function<void(uint64_t)>& before_sync,
     plant_tick_seen_ns = now;
     if (before_sync) before_sync(tick);
     if (power.on()) {
-      model_.begin_sync(tick);
-      model_.step(tick, node.state() == canopen::NmtState::operational, now);
+      clock_step(now);
     } else {
       power.sync_while_off(tick, now);
       (void)power.discard_tx();
