@@ -483,6 +483,44 @@ int run(node::NodeContext& ctx) {
   }
   const auto deadline_ms = node::watched_deadline(ctx.scenario).count() / 1'000'000;
   uint64_t dds_detections = 0, dds_deadlines_missed = 0, dds_liveliness_losses = 0;
+  // One tick's commands out to the wheels, the valve banks and the gimbals, and what was
+  // commanded kept for the residuals (wheel torque, jet on-time) and the end-to-end timing. An
+  // isolated wheel gets no torque and an isolated jet stays closed, whatever the law asks (a
+  // law that does not reconfigure still asks); the latches asked shut go with every command.
+  auto write_commands = [&](uint64_t k, int64_t t_ns, const adcs::AdcsOutput& out) {
+    if (n_wheels > 0) {
+      msg::WheelCommand c{};
+      c.t_ns = t_ns;
+      c.tick = k;
+      c.count = static_cast<uint8_t>(n_wheels);
+      for (std::size_t i = 0; i < n_wheels; ++i) c.torque_Nm[i] = fdir.available(i) ? out.wheel_torque_Nm[i] : 0.0;
+      for (std::size_t i = 0; i < n_wheels; ++i) commanded[k % 4][i] = c.torque_Nm[i];
+      commanded_tick[k % 4] = static_cast<int64_t>(k);
+      const std::size_t slot = static_cast<std::size_t>(k % kE2eSlots);
+      sent_tick[slot] = static_cast<int64_t>(k);
+      sent_ns[slot] = node::monotonic_ns();
+      if (!wheel_cmd.write(c)) ctx.health->count_error();
+    }
+    if (n_jets > 0) {
+      msg::ThrusterCommand c{};
+      c.t_ns = t_ns;
+      c.tick = k;
+      c.count = static_cast<uint8_t>(n_jets);
+      for (std::size_t i = 0; i < n_jets; ++i) c.on_time_s[i] = jet_fdir.available(i) ? out.jet_on_time_s[i] : 0.0;
+      c.isolate_mask = isolate_mask;
+      jet_commanded[k % 8] = c.on_time_s;
+      jet_commanded_tick[k % 8] = static_cast<int64_t>(k);
+      if (!jet_cmd.write(c)) ctx.health->count_error();
+    }
+    if (n_joints > 0) {
+      msg::GimbalCommand c{};
+      c.t_ns = t_ns;
+      c.tick = k;
+      c.count = static_cast<uint8_t>(n_joints);
+      for (std::size_t i = 0; i < n_joints; ++i) c.torque_Nm[i] = out.joint_torque_Nm[i];
+      if (!gimbal_cmd.write(c)) ctx.health->count_error();
+    }
+  };
   auto on_stream_change = [&](node::StreamWatch::Change c, const node::StreamWatch::Stream& st, double seconds) {
     node::heap::Pause pause;  // an exceptional event, not the loop's steady state
     using C = node::StreamWatch::Change;
@@ -515,28 +553,7 @@ int run(node::NodeContext& ctx) {
       ++actuators_rested;
       const uint64_t k = std::max<uint64_t>(served_tick + 1, clock_now.tick);
       const int64_t t = std::max(clock_now.t_ns, last_t_ns);
-      if (n_wheels > 0) {
-        msg::WheelCommand wc{};
-        wc.t_ns = t;
-        wc.tick = k;
-        wc.count = static_cast<uint8_t>(n_wheels);
-        if (!wheel_cmd.write(wc)) ctx.health->count_error();
-      }
-      if (n_jets > 0) {
-        msg::ThrusterCommand tc{};
-        tc.t_ns = t;
-        tc.tick = k;
-        tc.count = static_cast<uint8_t>(n_jets);
-        tc.isolate_mask = isolate_mask;
-        if (!jet_cmd.write(tc)) ctx.health->count_error();
-      }
-      if (n_joints > 0) {
-        msg::GimbalCommand gc{};
-        gc.t_ns = t;
-        gc.tick = k;
-        gc.count = static_cast<uint8_t>(n_joints);
-        if (!gimbal_cmd.write(gc)) ctx.health->count_error();
-      }
+      write_commands(k, t, adcs::AdcsOutput{});  // every torque 0, every jet closed
       fdir_event(msg::FaultEventKind::reaction, t, k, st.publisher, "actuators_rested",
                  "no body rate: wheel and joint torques 0, jets closed, until the gyro is back");
     } else if (c == C::stream_back && st.topic == "GyroSample" && rate_lost) {
@@ -631,38 +648,7 @@ int run(node::NodeContext& ctx) {
       }
       last_mode = m;
     }
-    if (n_wheels > 0) {
-      msg::WheelCommand c{};
-      c.t_ns = in.t_ns;
-      c.tick = k;
-      c.count = static_cast<uint8_t>(n_wheels);
-      for (std::size_t i = 0; i < n_wheels; ++i) c.torque_Nm[i] = out.wheel_torque_Nm[i];
-      commanded[k % 4] = out.wheel_torque_Nm;
-      commanded_tick[k % 4] = static_cast<int64_t>(k);
-      const std::size_t slot = static_cast<std::size_t>(k % kE2eSlots);
-      sent_tick[slot] = static_cast<int64_t>(k);
-      sent_ns[slot] = node::monotonic_ns();
-      if (!wheel_cmd.write(c)) ctx.health->count_error();
-    }
-    if (n_jets > 0) {
-      msg::ThrusterCommand c{};
-      c.t_ns = in.t_ns;
-      c.tick = k;
-      c.count = static_cast<uint8_t>(n_jets);
-      for (std::size_t i = 0; i < n_jets; ++i) c.on_time_s[i] = jet_fdir.available(i) ? out.jet_on_time_s[i] : 0.0;
-      c.isolate_mask = isolate_mask;
-      jet_commanded[k % 8] = c.on_time_s;
-      jet_commanded_tick[k % 8] = static_cast<int64_t>(k);
-      if (!jet_cmd.write(c)) ctx.health->count_error();
-    }
-    if (n_joints > 0) {
-      msg::GimbalCommand c{};
-      c.t_ns = in.t_ns;
-      c.tick = k;
-      c.count = static_cast<uint8_t>(n_joints);
-      for (std::size_t i = 0; i < n_joints; ++i) c.torque_Nm[i] = out.joint_torque_Nm[i];
-      if (!gimbal_cmd.write(c)) ctx.health->count_error();
-    }
+    write_commands(k, in.t_ns, out);
     if (++commands == 2) node::heap::watch_this_thread();  // warmed up: no heap from here on
   }
   node::heap::unwatch_this_thread();
