@@ -61,9 +61,9 @@ int backup_jet(const config::SpacecraftModel& sc, int prime) {
 class ZhangHaoLaw final : public ControlLaw {
  public:
   ZhangHaoLaw(const zhang_hao::ZhangHaoParams& p,
-              std::array<int, zhang_hao::kSixJets> six_jet_index, SingleJet single_jet,
+              std::array<SingleJet, zhang_hao::kSixJets> six_jets, SingleJet single_jet,
               const config::AdcsParams& a, std::optional<Eigen::Quaterniond> target)
-      : c_(p), six_jet_index_(six_jet_index), single_jet_(single_jet), sequence_(a.sequence),
+      : c_(p), six_jets_(six_jets), single_jet_(single_jet), sequence_(a.sequence),
         target_(target) {}
   [[nodiscard]] LawNeeds needs() const noexcept override { return {true, true, false}; }
   void step(const AdcsInput& in, AdcsOutput& out) noexcept override {
@@ -85,19 +85,24 @@ class ZhangHaoLaw final : public ControlLaw {
     z.omega_BN_B = in.omega_BN_B;
     z.q_BN = in.q_BN;
     for (std::size_t i = 0; i < 2; ++i) z.wheel_h_Nms[i] = in.wheel_speed_valid ? in.wheel_h_Nms[i] : 0.0;
+    std::array<int, zhang_hao::kSixJets> six{};  // each slot's jet: the prime, its twin, or none
+    for (std::size_t k = 0; k < zhang_hao::kSixJets; ++k) {
+      six[k] = six_jets_[k].pick(in);
+      z.six_jet_available[k] = six[k] >= 0;
+    }
     const auto o = c_.step(z);
     out.wheel_torque_Nm[0] = o.wheel_torque_Nm[0];
     out.wheel_torque_Nm[1] = o.wheel_torque_Nm[1];
     if (const int j = single_jet_.pick(in); j >= 0) out.jet_on_time_s[static_cast<std::size_t>(j)] = o.jet_on_time_s;
-    for (std::size_t j = 0; j < zhang_hao::kSixJets; ++j) {
-      if (six_jet_index_[j] >= 0) out.jet_on_time_s[static_cast<std::size_t>(six_jet_index_[j])] = o.six_jet_on_time_s[j];
+    for (std::size_t k = 0; k < zhang_hao::kSixJets; ++k) {
+      if (six[k] >= 0) out.jet_on_time_s[static_cast<std::size_t>(six[k])] = o.six_jet_on_time_s[k];
     }
   }
   [[nodiscard]] std::string_view mode() const noexcept override { return zhang_hao::to_string(c_.mode()); }
 
  private:
   zhang_hao::ZhangHaoController c_;
-  std::array<int, zhang_hao::kSixJets> six_jet_index_;
+  std::array<SingleJet, zhang_hao::kSixJets> six_jets_;  // prime -1 outside the six_jet sequence
   SingleJet single_jet_;
   std::string sequence_;
   std::optional<Eigen::Quaterniond> target_;
@@ -132,7 +137,7 @@ zhang_hao::ZhangHaoParams zhang_hao_params(const config::Scenario& s, const conf
     for (std::size_t k = 0; k < zhang_hao::kSixJets; ++k) {
       for (std::size_t t = 0; t < sc.thrusters.size() && t < msg::kMaxThrusters; ++t) {
         const Eigen::Vector3d tau = sc.thrusters[t].torque_B_Nm(sc.com_B_m);
-        if (tau.normalized().dot(dirs[k]) > 0.999) {
+        if (six[k] < 0 && tau.normalized().dot(dirs[k]) > 0.999) {  // the first; a later twin backs it up
           six[k] = static_cast<int>(t);
           p.six_jet.jet_torque_B[k] = tau;
           min_on = std::max(min_on, sc.thrusters[t].min_on_time_s);
@@ -174,7 +179,9 @@ std::unique_ptr<ControlLaw> make_zhang_hao(const config::Scenario& s, const conf
   std::array<int, zhang_hao::kSixJets> six{};
   const auto p = zhang_hao_params(s, n, {0, 1}, single, six, where);
   try {
-    return std::make_unique<ZhangHaoLaw>(p, six, SingleJet{single, backup_jet(sc, single)}, n.adcs, s.target_q_BN);
+    std::array<SingleJet, zhang_hao::kSixJets> six_jets{};
+    for (std::size_t k = 0; k < zhang_hao::kSixJets; ++k) six_jets[k] = {six[k], backup_jet(sc, six[k])};
+    return std::make_unique<ZhangHaoLaw>(p, six_jets, SingleJet{single, backup_jet(sc, single)}, n.adcs, s.target_q_BN);
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(where + e.what());
   }

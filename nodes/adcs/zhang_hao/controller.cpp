@@ -187,7 +187,7 @@ ZhangHaoOutputs ZhangHaoController::step(const ZhangHaoInputs& in) noexcept {
       break;
     }
     case Mode::six_jet:
-      out.six_jet_on_time_s = six_jet_.step(H).on_time_s;
+      out.six_jet_on_time_s = six_jet_.step(H, in.six_jet_available).on_time_s;
       break;
     case Mode::maneuver:
     case Mode::hold:

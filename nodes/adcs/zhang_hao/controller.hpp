@@ -73,6 +73,7 @@ struct ZhangHaoInputs {
   Eigen::Vector3d omega_BN_B = Eigen::Vector3d::Zero();      ///< [rad/s] body rate
   Eigen::Quaterniond q_BN = Eigen::Quaterniond::Identity();  ///< attitude, v_N = R(q_BN) v_B
   std::array<double, kWheelCount> wheel_h_Nms{};             ///< [N m s] absolute rotor momenta
+  std::array<bool, kSixJets> six_jet_available = SixJetDamping::kAllSixJets;  ///< six_jet: jets the FDIR lets fire
 };
 
 /// Commands for the coming control period, and what the logic saw.

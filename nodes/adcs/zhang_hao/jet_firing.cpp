@@ -117,14 +117,31 @@ void SixJetDamping::reset() noexcept {
   for (auto& m : modulators_) m.reset();
 }
 
-SixJetOutput SixJetDamping::step(const Eigen::Vector3d& H_B) noexcept {
+SixJetOutput SixJetDamping::step(const Eigen::Vector3d& H_B, const std::array<bool, kSixJets>& available) noexcept {
   SixJetOutput out;
   out.done = H_B.norm() <= params_.stop_momentum_Nms;
   if (out.done) {
     reset();
     return out;
   }
-  const JetSelection plan = select_jets_to_remove(params_.jet_torque_B, H_B);
+  // The LP over the available jets only; their on-times mapped back to the six slots.
+  std::array<Eigen::Vector3d, kSixJets> torque{};
+  std::array<std::size_t, kSixJets> slot{};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < kSixJets; ++i) {
+    if (!available[i]) continue;
+    torque[n] = params_.jet_torque_B[i];
+    slot[n++] = i;
+  }
+  JetSelection plan;
+  if (n > 0) {
+    const JetSelection sub = select_jets_to_remove(std::span<const Eigen::Vector3d>(torque.data(), n), H_B);
+    plan.status = sub.status;
+    plan.total_on_time_s = sub.total_on_time_s;
+    for (std::size_t k = 0; k < n; ++k) plan.on_time_s[slot[k]] = sub.on_time_s[k];
+  } else {
+    plan.status = JetSelectionStatus::infeasible;
+  }
   out.status = plan.status;
   if (plan.status != JetSelectionStatus::ok) {
     reset();

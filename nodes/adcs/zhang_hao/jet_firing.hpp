@@ -139,7 +139,11 @@ class SixJetDamping {
   explicit SixJetDamping(const SixJetParams& params);
 
   void reset() noexcept;
-  [[nodiscard]] SixJetOutput step(const Eigen::Vector3d& H_B) noexcept;
+  /// The jets' plan for the coming period, among the `available` ones (an isolated jet is not);
+  /// momentum the available jets cannot remove gives `infeasible` and no firing.
+  [[nodiscard]] SixJetOutput step(const Eigen::Vector3d& H_B,
+                                  const std::array<bool, kSixJets>& available = kAllSixJets) noexcept;
+  static constexpr std::array<bool, kSixJets> kAllSixJets{true, true, true, true, true, true};
   [[nodiscard]] const SixJetParams& params() const noexcept { return params_; }
 
  private:

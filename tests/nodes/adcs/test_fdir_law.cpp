@@ -3,6 +3,7 @@
 // the wheel availability the flight software's FDIR gives it; and its configuration errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <string>
@@ -133,6 +134,49 @@ TEST(FdirLaw, RefusesAPairThatSpansNoPlane) {
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("parallel"), std::string::npos) << e.what();
   }
+}
+
+// Seed 001's six-jet baseline on a spacecraft with twins of two of its jets (+x, -z; at most 8
+// thrusters fit the messages): a jet the
+// FDIR isolated is replaced by its twin (same torque), and a slot with neither is left out of
+// the jet selection.
+TEST(ZhangHaoSixJet, AnIsolatedJetsTwinTakesItsSlot) {
+  hil::test::TempDir dir;
+  std::string craft = hil::test::read_text(hil::test::source_path("config/spacecraft/zhang_hao_six_jet.yaml"));
+  const std::regex jet(R"(  - \{name: (jet_px|jet_mz), ([^\n]*)\n)");
+  std::string twins;
+  for (std::sregex_iterator it(craft.begin(), craft.end(), jet), end; it != end; ++it) {
+    twins += "  - {name: " + (*it)[1].str() + "_b, " + (*it)[2].str() + "\n";
+  }
+  ASSERT_EQ(std::count(twins.begin(), twins.end(), '\n'), 2);  // jet_px_b (6), jet_mz_b (7)
+  craft += twins;  // thrusters: is the file's last list
+  dir.write("eight_jet.yaml", craft);
+  std::string scen = hil::test::read_text(hil::test::source_path("config/scenarios/zhang_hao_damping_6jet.yaml"));
+  scen = std::regex_replace(scen, std::regex(R"(spacecraft: [^\n]*)"), "spacecraft: " + (dir.path() / "eight_jet.yaml").string());
+  dir.write("six_jet.yaml", scen);
+  const config::Scenario sc = config::load_scenario(dir.path() / "six_jet.yaml");
+  ASSERT_EQ(sc.spacecraft.thrusters.size(), 8u);
+  auto law = make_law(sc, *sc.nodes_of(config::NodeType::adcs).front());
+  AdcsInput in;
+  in.omega_valid = in.q_valid = in.wheel_speed_valid = true;
+  in.omega_BN_B = Eigen::Vector3d(0.0, 0.0, 0.02);  // removed by a -z torque: jet_mz (5) or jet_mz_b (7)
+  auto step = [&](uint64_t k) {
+    in.tick = k;
+    in.t_ns = static_cast<int64_t>(k) * sc.time.control_period_ns;
+    AdcsOutput out{};
+    law->step(in, out);
+    return out;
+  };
+  AdcsOutput out = step(0);
+  EXPECT_GT(out.jet_on_time_s[5], 0.0);
+  EXPECT_EQ(out.jet_on_time_s[7], 0.0);
+  in.jet_available[5] = false;
+  out = step(1);
+  EXPECT_EQ(out.jet_on_time_s[5], 0.0);
+  EXPECT_GT(out.jet_on_time_s[7], 0.0);
+  in.jet_available[7] = false;  // no -z jet left: nothing can remove it, nothing fires
+  out = step(2);
+  for (std::size_t j = 0; j < 8; ++j) EXPECT_EQ(out.jet_on_time_s[j], 0.0) << "jet " << j;
 }
 
 TEST(GouLiFdir, AnAntennaWithALostGimbalStopsTrackingAndTheOtherGoesOn) {

@@ -229,6 +229,29 @@ TEST(SixJetDamping, ReportsInfeasibleMomentum) {
   for (double t : o.on_time_s) EXPECT_EQ(t, 0.0);
 }
 
+// An isolated jet is left out of the plan: what the others can remove they still do, and
+// momentum only it could remove gives infeasible and no firing at all.
+TEST(SixJetDamping, PlansAmongTheAvailableJetsOnly) {
+  const SixJetParams p = six_params();  // slots +x, -x, +y, -y, +z, -z
+  std::array<bool, kSixJets> available = SixJetDamping::kAllSixJets;
+  available[5] = false;                 // the -z jet isolated
+  const Eigen::Vector3d needs_plus_z(0.05, -0.05, -0.1);  // removed by +z, -x and +y torques
+  SixJetDamping all(p), five(p);
+  const SixJetOutput o_all = all.step(needs_plus_z);
+  const SixJetOutput o_five = five.step(needs_plus_z, available);
+  ASSERT_EQ(o_five.status, JetSelectionStatus::ok);
+  for (std::size_t i = 0; i < kSixJets; ++i) EXPECT_DOUBLE_EQ(o_five.on_time_s[i], o_all.on_time_s[i]) << i;
+  EXPECT_EQ(o_five.on_time_s[5], 0.0);
+  EXPECT_GT(o_five.on_time_s[4], 0.0);
+
+  SixJetDamping cut(p);
+  const SixJetOutput o = cut.step(Eigen::Vector3d(0.05, -0.05, 0.1), available);  // needs -z
+  EXPECT_EQ(o.status, JetSelectionStatus::infeasible);
+  for (double t : o.on_time_s) EXPECT_EQ(t, 0.0);
+  SixJetDamping none(p);
+  EXPECT_EQ(none.step(needs_plus_z, std::array<bool, kSixJets>{}).status, JetSelectionStatus::infeasible);
+}
+
 TEST(SixJetDamping, RejectsBadParameters) {
   SixJetParams p = six_params();
   p.jet_torque_B[2].setZero();
