@@ -19,7 +19,7 @@ const std::vector<FaultKindInfo>& device_fault_kinds() {
       {"valve_stuck_open", O::can_gateway, "thruster valve: stuck open (EMCY 0x5000)"},
       {"valve_degraded", O::can_gateway, "thruster valve: params.thrust of nominal"},
       {"valve_leak", O::can_gateway, "thruster valve: a closed valve lets params.flow of the nominal flow through"},
-      {"gimbal_jammed", O::can_gateway, "gimbal motor: axis jammed"},
+      {"gimbal_jammed", O::can_gateway, "gimbal motor: axis jammed (params.silent 1: the drive does not notice)"},
       {"gimbal_encoder_glitch", O::can_gateway, "gimbal motor: encoder glitches"},
       {"gimbal_backlash_growth", O::can_gateway, "gimbal motor: backlash + params.growth_deg"}};
   return kinds;
@@ -140,9 +140,17 @@ void resolve_device_fault(FaultSpec& spec, const FaultEntry& e) {
       const double g = e.number("growth_deg", 0.0, 0.0, 1.0, true, false, " deg");
       spec.inject = {W{0x2204, axis, static_cast<uint32_t>(std::lround(g * M_PI / 180.0 * 1e6)), 4}};
       spec.clear = {W{0x2204, axis, 0, 4}};
+    } else if (spec.kind == "gimbal_jammed") {
+      allow({"silent"});
+      // silent: 1 = the drive does not notice (no EMCY 0x5000, no fault bit): only the flight
+      // software's angle residual can tell.
+      const double silent = e.number("silent", 0.0, 0.0, 1.0, false, false, "");
+      if (silent != 0.0 && silent != 1.0) throw f.error("gimbal_jammed params.silent must be 0 or 1");
+      spec.inject = {W{0x2203, axis, silent == 1.0 ? 5u : 1u, 1}};
+      spec.clear = {W{0x2203, axis, 0, 1}};
     } else {
       allow({});
-      spec.inject = {W{0x2203, axis, spec.kind == "gimbal_jammed" ? 1u : 2u, 1}};
+      spec.inject = {W{0x2203, axis, 2u, 1}};
       spec.clear = {W{0x2203, axis, 0, 1}};
     }
   }

@@ -348,7 +348,7 @@ void GimbalMotorModel::step(uint64_t /*tick*/, bool enabled, int64_t now_ns) noe
   for (std::size_t a = 0; a < p_.axis_count; ++a) {
     step_axis(a, enabled);
     if (ax_[a].stop_side != 0) stop_mask |= static_cast<uint8_t>(1u << a);
-    if (ax_[a].jammed) jam_mask |= static_cast<uint8_t>(1u << a);
+    if (ax_[a].jam_flagged) jam_mask |= static_cast<uint8_t>(1u << a);
   }
   update_emcy(kEmcyHardStop, canopen::emcy::kRegManufacturer, stop_mask, stop_mask_, now_ns);
   update_emcy(kEmcyJammed, canopen::emcy::kRegGeneric, jam_mask, jam_mask_, now_ns);
@@ -471,6 +471,7 @@ void GimbalMotorModel::step_axis(std::size_t a, bool enabled) noexcept {
   const bool jam = (faults & fault::kJammed) != 0;
   if (jam && !s.jammed) s.jam_angle = s.angle;
   s.jammed = jam;
+  s.jam_flagged = jam && (faults & fault::kJamUnflagged) == 0;
   double tau_out = tau;
   if (jam) {
     tau_out = -J * (ws * ws * (s.angle - s.jam_angle) + 2.0 * zs * ws * s.rate);
@@ -492,10 +493,10 @@ void GimbalMotorModel::step_axis(std::size_t a, bool enabled) noexcept {
   s.tau_joint = tau_out + tau_stop;
 
   uint16_t st = 0;
-  if (enabled && !jam) st |= status::kReady;
+  if (enabled && !s.jam_flagged) st |= status::kReady;
   if (in_position) st |= status::kInPosition;
   if (at_limit) st |= status::kAtLimit;
-  if (jam) st |= status::kFault;
+  if (s.jam_flagged) st |= status::kFault;
   if (s.enc_valid) st |= status::kHomed;
   s.status = st;
 

@@ -79,6 +79,8 @@
 ///   came): the output gets tau_jam = -J_est (w_s^2 (theta - theta_jam) + 2 zeta_s w_s omega)
 ///   (a large holding torque opposing motion) instead of the motor torque; the motor still
 ///   produces (and draws current for) what its servo asks. EMCY 0x5000, status bit3, not ready.
+///   With bit2 as well (a drive without stall monitoring, or a jam past its output sensing) the
+///   drive does not notice: no EMCY, no fault bit, still ready; only the angles tell.
 ///
 /// joint torque = (jammed ? tau_jam : tau_m) + tau_stop;  0x2104 = tau_m;
 /// current = tau_m / kt -> 0x2103 [mA] (kt = torque_constant x gear ratio x efficiency,
@@ -130,6 +132,7 @@ inline constexpr uint16_t kHomed = 0x0010;
 namespace fault {
 inline constexpr uint8_t kJammed = 0x01;
 inline constexpr uint8_t kEncoderGlitch = 0x02;
+inline constexpr uint8_t kJamUnflagged = 0x04;  ///< with kJammed: the drive does not notice the jam
 }  // namespace fault
 
 inline constexpr uint16_t kEmcyHardStop = 0xFF10;  ///< manufacturer: axis at a hard stop
@@ -274,6 +277,7 @@ class GimbalMotorModel : public node::DeviceModel {
     int32_t counts = 0;
     double enc = 0.0, meas_rate = 0.0;
     bool jammed = false;
+    bool jam_flagged = false;  // the drive noticed its jam (EMCY, status)
     double jam_angle = 0.0;
     int stop_side = 0;  // +1 upper, -1 lower, 0 inside
     double tau_m = 0.0, tau_joint = 0.0, current = 0.0;

@@ -32,6 +32,7 @@ set(HIL_FAULT_SCENARIOS
   star_tracker_blinding
   wheel_failures_to_underactuated
   gimbal_jammed
+  gimbal_jammed_silent
   valve_stuck_open_isolated
   valve_leak
   dds_cutoff

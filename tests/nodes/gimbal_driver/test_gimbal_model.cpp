@@ -807,6 +807,39 @@ TEST(GimbalFaults, JammedAxisHoldsItsAngleAndRaisesEmcy5000) {
   EXPECT_NE(r.get<uint16_t>(0x2102, 1) & status::kReady, 0);
 }
 
+// A jam the drive does not notice (0x2203 bits 0 and 2): the gear holds as before, but no EMCY,
+// no fault bit, and the drive still says ready; its encoder shows the axis standing still.
+TEST(GimbalFaults, AnUnflaggedJamHoldsTheAxisAndRaisesNothing) {
+  Rig r;
+  r.start();
+  Joint j[2] = {{1.3, 0.05, 0.0}, {1.0, 0.0, 0.0}};
+  r.set<int32_t>(0x2001, 1, urad(0.05));
+  for (int k = 0; k < 50; ++k) r.sync(j, 2);
+  r.frames();
+  (void)r.push(F(0x600 + kId, {0x2F, 0x03, 0x22, 0x01, 0x05, 0, 0, 0}));
+  auto out = r.frames();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(FrameIs(out[0], 0x580 + kId, {0x60, 0x03, 0x22, 0x01, 0, 0, 0, 0}));  // accepted
+  r.set<int32_t>(0x2001, 1, urad(0.5));
+  const double jam_angle = j[0].theta;
+  double worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    r.sync(j, 2);
+    worst = std::max(worst, std::abs(j[0].theta - jam_angle));
+  }
+  EXPECT_LT(worst, 1e-3);  // held, while the command asks for 0.45 rad more
+  EXPECT_TRUE(r.frames_with(0x080 + kId).empty());  // no EMCY
+  const auto st = r.get<uint16_t>(0x2102, 1);
+  EXPECT_EQ(st & status::kFault, 0);
+  EXPECT_NE(st & status::kReady, 0);
+  EXPECT_EQ(r.model.counters().jammed, 200u);
+  r.frames();
+  (void)r.push(F(0x600 + kId, {0x2F, 0x03, 0x22, 0x01, 0x08, 0, 0, 0}));  // beyond 0..7
+  out = r.frames();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].data[0], 0x80);  // SDO abort
+}
+
 TEST(GimbalStopped, NoMotorTorqueButTheStopStillActs) {
   Rig r;
   r.start();
