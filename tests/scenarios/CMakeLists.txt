@@ -22,6 +22,7 @@ endforeach()
 set(HIL_FAULT_SCENARIOS
   valve_stuck_open
   wheel_faults
+  wheel_degradations
   can_frame_faults
   can_frame_faults_realtime
   can_bus_off
