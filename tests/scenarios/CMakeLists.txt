@@ -36,6 +36,7 @@ set(HIL_FAULT_SCENARIOS
   gimbal_jammed_silent
   valve_stuck_open_isolated
   valve_leak
+  valve_faults_six_jet
   dds_cutoff
   dds_cutoff_lockstep
   can_bus_loss
