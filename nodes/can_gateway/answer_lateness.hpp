@@ -1,13 +1,18 @@
 #pragma once
 // Telemetry lateness (the gateway's telemetry_late detector), judged against the device's peers.
 //
-// A device's answer to a SYNC is late by how much later it completes than the fastest other
-// device's answer to the same SYNC. A loaded machine slows every device's answer alike; a fault
-// on one device's frames (can_frame_delay, a congested transceiver) slows only its own. A device
-// that answers a SYNC first, or has no peer, is judged by the absolute rule the caller gives
-// (a floor, or twice the slowest recent tick period). That rule alone hid a steady delay after
-// one set: the delayed answers made the ticks slower, and the slower ticks raised the threshold.
+// A device's answer to a SYNC is judged by how much later it completes than the fastest other
+// device's answer to the same SYNC ("behind"). A loaded machine slows every device's answer
+// alike; a fault on one device's frames (can_frame_delay, a congested transceiver) slows only
+// its own. On a slow machine the devices answer one after another (the vcan tier's emulated VM:
+// one device 25 ms behind the fastest at p50, 75 ms at p99), so each device's own usual
+// behind is learnt (an average and a spread, from its first sets and every set not late), and a
+// set is late when it is more than max(late_ns, 6 spreads) behind beyond that. A device that
+// answers a SYNC first, or has no peer, is judged by the absolute rule the caller gives (a
+// floor, or twice the slowest recent tick period). That rule alone hid a steady delay after one
+// set: the delayed answers made the ticks slower, and the slower ticks raised the threshold.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -19,9 +24,11 @@ class LatenessJudge {
   /// `late_ns`: how far behind the fastest peer a set is late; `in_a_row`: late sets in a row that
   /// make a detection; `syncs`: SYNCs the run sends (reserved: no heap in the loop).
   LatenessJudge(std::size_t devices, std::size_t syncs, int64_t late_ns, int in_a_row)
-      : late_ns_(late_ns), in_a_row_(in_a_row), run_(devices, 0) {
+      : late_ns_(late_ns), in_a_row_(in_a_row), run_(devices, 0), usual_(devices) {
     fastest_.reserve(syncs);
   }
+  /// Sets behind a peer a device answers before it is judged: its usual behind is learnt.
+  static constexpr int kLearnSets = 20;
 
   /// A SYNC left: its answers are judged from now on (SYNCs are numbered 0, 1, ... as sent).
   void on_sync() { fastest_.push_back(kNone); }
@@ -43,7 +50,17 @@ class LatenessJudge {
       fastest = hop_ns;
     } else {
       v.behind_ns = std::max<int64_t>(0, hop_ns - fastest);
-      v.late = v.behind_ns > late_ns_;
+      Usual& u = usual_[i];
+      const double b = static_cast<double>(v.behind_ns);
+      if (u.sets >= kLearnSets) {
+        v.late = b - u.mean > std::max(static_cast<double>(late_ns_), 6.0 * u.spread);
+      }
+      if (!v.late) {  // a late set does not teach what is usual
+        const double a = u.sets < kLearnSets ? 1.0 / (u.sets + 1) : 1.0 / 16.0;
+        u.spread += a * (std::abs(b - u.mean) - u.spread);
+        u.mean += a * (b - u.mean);
+        ++u.sets;
+      }
       fastest = std::min(fastest, hop_ns);
     }
     run_[i] = v.late ? run_[i] + 1 : 0;
@@ -57,7 +74,12 @@ class LatenessJudge {
   static constexpr int64_t kNone = -1;
   int64_t late_ns_;
   int in_a_row_;
+  struct Usual {
+    double mean = 0.0, spread = 0.0;  // [ns] of behind: average, mean absolute deviation
+    int sets = 0;
+  };
   std::vector<int> run_;           // late sets in a row, per device
+  std::vector<Usual> usual_;       // per device
   std::vector<int64_t> fastest_;   // [ns] fastest answer to each SYNC so far (kNone: none yet)
 };
 

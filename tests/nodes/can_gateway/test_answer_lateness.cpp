@@ -9,28 +9,71 @@ using hil::can_gateway::LatenessJudge;
 using hil::can_gateway::ShiftJudge;
 constexpr int64_t kMs = 1'000'000;
 
+// Sets answered on time, both devices about equally fast: what each learns as usual.
+uint64_t learn(LatenessJudge& j, std::size_t devices, int64_t hop = 2 * kMs) {
+  uint64_t n = 0;
+  for (; n < static_cast<uint64_t>(LatenessJudge::kLearnSets); ++n) {
+    j.on_sync();
+    for (std::size_t i = 0; i < devices; ++i) {
+      EXPECT_FALSE(j.on_answer(i, n, hop + static_cast<int64_t>(i) * 100'000, 50 * kMs).late);
+    }
+  }
+  return n;
+}
+
 // Two devices; device 1's answers delayed by 150 ms on a machine whose ticks became slow too
 // (the absolute rule, 2x the slowest tick, would say 300 ms and never fire after the first set).
 TEST(LatenessJudge, ASteadyDelayOnOneDeviceIsDetectedAtTheThirdSet) {
-  LatenessJudge j(2, 16, 50 * kMs, 3);
+  LatenessJudge j(2, 64, 50 * kMs, 3);
   const int64_t absolute = 300 * kMs;
-  for (uint64_t n = 0; n < 3; ++n) {
+  const uint64_t n0 = learn(j, 2);
+  for (uint64_t n = n0; n < n0 + 3; ++n) {
     j.on_sync();
     EXPECT_FALSE(j.on_answer(0, n, 2 * kMs, absolute).late);
     const auto v = j.on_answer(1, n, 152 * kMs, absolute);
     EXPECT_TRUE(v.late);
     EXPECT_EQ(v.behind_ns, 150 * kMs);
-    EXPECT_EQ(v.detection, n == 2) << "set " << n;
+    EXPECT_EQ(v.detection, n == n0 + 2) << "set " << n;
   }
   j.on_sync();  // a fourth late set: the run goes on, no second detection
-  j.on_answer(0, 3, 2 * kMs, absolute);
-  EXPECT_FALSE(j.on_answer(1, 3, 152 * kMs, absolute).detection);
+  j.on_answer(0, n0 + 3, 2 * kMs, absolute);
+  EXPECT_FALSE(j.on_answer(1, n0 + 3, 152 * kMs, absolute).detection);
+}
+
+// A slow machine answers one device after another: one is always 10-40 ms behind the fastest,
+// now and then 75 ms. That is its usual, not lateness; 150 ms more than usual still is.
+TEST(LatenessJudge, ADeviceUsuallyBehindIsJudgedAgainstItsUsual) {
+  LatenessJudge j(2, 512, 50 * kMs, 3);
+  uint64_t n = 0;
+  for (; n < 400; ++n) {
+    j.on_sync();
+    j.on_answer(0, n, 3 * kMs, 400 * kMs);
+    const int64_t behind = (n % 7 == 3) ? 75 * kMs : (10 + static_cast<int64_t>((n * 37) % 31)) * kMs;
+    EXPECT_FALSE(j.on_answer(1, n, 3 * kMs + behind, 400 * kMs).detection) << "set " << n;
+  }
+  int detections = 0;
+  for (uint64_t k = 0; k < 3; ++k, ++n) {
+    j.on_sync();
+    j.on_answer(0, n, 3 * kMs, 400 * kMs);
+    detections += j.on_answer(1, n, 3 * kMs + 25 * kMs + 150 * kMs, 400 * kMs).detection ? 1 : 0;
+  }
+  EXPECT_EQ(detections, 1);
+}
+
+// While a device's usual is learnt, nothing it does is late.
+TEST(LatenessJudge, NothingIsJudgedWhileTheUsualIsLearnt) {
+  LatenessJudge j(2, 64, 50 * kMs, 3);
+  for (uint64_t n = 0; n < static_cast<uint64_t>(LatenessJudge::kLearnSets); ++n) {
+    j.on_sync();
+    j.on_answer(0, n, 1 * kMs, 50 * kMs);
+    EXPECT_FALSE(j.on_answer(1, n, 120 * kMs, 50 * kMs).late) << n;
+  }
 }
 
 // A loaded machine slows every answer alike: nobody is late.
 TEST(LatenessJudge, EveryDeviceSlowIsNoDeviceLate) {
-  LatenessJudge j(3, 16, 50 * kMs, 3);
-  for (uint64_t n = 0; n < 10; ++n) {
+  LatenessJudge j(3, 64, 50 * kMs, 3);
+  for (uint64_t n = 0; n < 40; ++n) {  // past the learning: judged too
     j.on_sync();
     for (std::size_t i = 0; i < 3; ++i) {
       const auto v = j.on_answer(i, n, (200 + 10 * static_cast<int64_t>(i)) * kMs, 400 * kMs);
@@ -41,13 +84,15 @@ TEST(LatenessJudge, EveryDeviceSlowIsNoDeviceLate) {
 
 // An on-time set in between breaks the run; a lone device falls back to the absolute rule.
 TEST(LatenessJudge, RunsBreakAndALoneDeviceUsesTheAbsoluteRule) {
-  LatenessJudge j(2, 16, 50 * kMs, 3);
+  LatenessJudge j(2, 64, 50 * kMs, 3);
+  const uint64_t n0 = learn(j, 2, 1 * kMs);
   const int64_t hops[] = {120, 120, 5, 120, 120, 120};
   int detections = 0;
-  for (uint64_t n = 0; n < 6; ++n) {
+  for (uint64_t k = 0; k < 6; ++k) {
+    const uint64_t n = n0 + k;
     j.on_sync();
     j.on_answer(0, n, 1 * kMs, 50 * kMs);
-    detections += j.on_answer(1, n, hops[n] * kMs, 50 * kMs).detection ? 1 : 0;
+    detections += j.on_answer(1, n, hops[k] * kMs, 50 * kMs).detection ? 1 : 0;
   }
   EXPECT_EQ(detections, 1);
 
