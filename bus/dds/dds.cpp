@@ -280,9 +280,14 @@ Participant::Participant(uint32_t domain_id, const ParticipantOptions& options)
   if (!domain_.held() && !domain_.existed() && env == nullptr) {
     domain_ = DomainRef(domain_id, plain, 0, plain_what);
   }
-  participant_ = Entity(static_cast<dds_entity_t>(
-      check(dds_create_participant(domain_id, nullptr, nullptr),
-            "create participant on domain " + std::to_string(domain_id))));
+  dds_qos_t* qos = nullptr;
+  if (!options.name.empty()) {
+    qos = dds_create_qos();
+    dds_qset_entity_name(qos, options.name.c_str());
+  }
+  const dds_entity_t pp = dds_create_participant(domain_id, qos, nullptr);
+  if (qos != nullptr) dds_delete_qos(qos);
+  participant_ = Entity(static_cast<dds_entity_t>(check(pp, "create participant on domain " + std::to_string(domain_id))));
 }
 
 dds_return_t Participant::cut_off(std::chrono::nanoseconds duration) const noexcept {

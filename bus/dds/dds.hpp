@@ -144,6 +144,9 @@ struct ParticipantOptions {
   /// configuration, the participant is created with the plain configuration instead and
   /// Participant::threads_refused() says why.
   int threads_fifo_priority = 0;
+  /// The participant's entity name (QoS entity_name), which discovery shows to other
+  /// participants: `hil monitor topics` names the nodes of a bench by it. Empty: none.
+  std::string name;
 };
 
 /// A domain participant.

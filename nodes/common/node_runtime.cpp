@@ -190,6 +190,7 @@ int run_node(int argc, char** argv, config::NodeType type,
     // events) run SCHED_FIFO too, a few levels below the loop (time.rt_priority - 5, at least
     // 1), in every node; refused -> one warning and Cyclone's default scheduling.
     dds::ParticipantOptions dds_options;
+    dds_options.name = ctx.opts.name;  // discovery names the node (hil monitor topics)
     const auto& tc = ctx.scenario.time;
     if (tc.mode == config::TimeMode::realtime && tc.rt_priority > 0) {
       dds_options.threads_fifo_priority = std::max(1, tc.rt_priority - 5);

@@ -41,7 +41,7 @@ int run_fault_inject(const FaultInjectOptions& o) {
     }
   }
   try {
-    dds::Participant p(o.domain);
+    dds::Participant p(o.domain, dds::ParticipantOptions{.name = "hil fault inject"});
     dds::Reader<msg::FaultEvent> events(p);
     dds::Writer<msg::FaultCommand> commands(p);
     if (!commands.wait_matched(1, std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000)))) {

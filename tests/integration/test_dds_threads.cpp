@@ -144,7 +144,7 @@ TEST(DdsThreads, PermittedProcessRunsCycloneThreadsFifoAtThePriority) {
   const uint32_t domain = 208;
   const pid_t writer = spawn_clock_writer(domain, 3s);
   {
-    hil::dds::Participant p(domain, hil::dds::ParticipantOptions{70});
+    hil::dds::Participant p(domain, hil::dds::ParticipantOptions{.threads_fifo_priority = 70});
     EXPECT_EQ(p.threads_fifo_priority(), 70);
     EXPECT_EQ(p.threads_refused(), "");
     const auto threads = wait_threads(getpid(), kCycloneRt, 3000ms);
@@ -172,10 +172,10 @@ TEST(DdsThreads, FirstParticipantFixesTheDomainsThreadsForTheProcess) {
     GTEST_SKIP() << "this process may not use SCHED_FIFO: " << why;
   }
   ::unsetenv("CYCLONEDDS_URI");
-  hil::dds::Participant a(207, hil::dds::ParticipantOptions{60});
+  hil::dds::Participant a(207, hil::dds::ParticipantOptions{.threads_fifo_priority = 60});
   hil::dds::Participant b(207);  // shares the domain: its threads are a's
   EXPECT_EQ(b.threads_fifo_priority(), 60);
-  hil::dds::Participant c(207, hil::dds::ParticipantOptions{50});
+  hil::dds::Participant c(207, hil::dds::ParticipantOptions{.threads_fifo_priority = 50});
   EXPECT_EQ(c.threads_fifo_priority(), 60);
   EXPECT_EQ(c.threads_refused(), "domain 207 already existed in this process with SCHED_FIFO 60 threads");
 }
@@ -195,7 +195,7 @@ TEST(DdsThreads, UserConfigurationIsCombinedWithTheThreads) {
   const auto file = dir.write("user.xml", user);
   ::setenv("CYCLONEDDS_URI", ("file://" + file.string()).c_str(), 1);
   {
-    hil::dds::Participant p(209, hil::dds::ParticipantOptions{60});
+    hil::dds::Participant p(209, hil::dds::ParticipantOptions{.threads_fifo_priority = 60});
     EXPECT_EQ(p.threads_fifo_priority(), 60);
     const auto threads = wait_threads(getpid(), {"recv"}, 3000ms);
     const auto it = threads.find("recv");
@@ -227,7 +227,7 @@ TEST(DdsThreads, UnprivilegedProcessFallsBackToTheDefaultAndStillWorks) {
     std::string report;
     int rc = 0;
     try {
-      hil::dds::Participant p(210, hil::dds::ParticipantOptions{70});
+      hil::dds::Participant p(210, hil::dds::ParticipantOptions{.threads_fifo_priority = 70});
       report = p.threads_refused();
       if (p.threads_fifo_priority() != 0) rc |= 1;
       // Works: a sample through the domain.
