@@ -7,7 +7,7 @@ hil_set_warnings(hil_supervisor)
 
 # The launcher: scenario runs (library, so tests can call it) and the `hil` command.
 add_library(hil_launcher STATIC run_scenario.cpp compare.cpp can_tool.cpp bench.cpp fault_tool.cpp
-  fault_report.cpp)
+  fault_report.cpp monitor.cpp report.cpp)
 add_library(hil::launcher ALIAS hil_launcher)
 target_link_libraries(hil_launcher PUBLIC hil::supervisor hil::config hil::adcs_laws hil::bus_can hil::bus_dds hil::gateway hil::node_runtime
   nlohmann_json::nlohmann_json spdlog::spdlog)

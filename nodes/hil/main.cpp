@@ -9,6 +9,8 @@
 #include "nodes/hil/bench.hpp"
 #include "nodes/hil/fault_report.hpp"
 #include "nodes/hil/fault_tool.hpp"
+#include "nodes/hil/monitor.hpp"
+#include "nodes/hil/report.hpp"
 #include "nodes/common/faults.hpp"
 #include "nodes/hil/can_tool.hpp"
 #include "nodes/hil/compare.hpp"
@@ -147,6 +149,60 @@ int main(int argc, char** argv) {
   cmd_report->add_flag("--markdown", report.markdown, "Print a Markdown table");
   cmd_fault->alias("faults");
 
+  std::string report_dir;
+  auto* cmd_html = app.add_subcommand(
+      "report", "Write RUN_DIR/report.html again from RUN_DIR/summary.json (`hil run` writes it after every run): "
+                "the verdict, the criteria, the plots, the faults, the timing, the nodes and the metrics. Exit 0 "
+                "written, 2 no or bad summary.");
+  cmd_html->add_option("run_dir", report_dir, "A `hil run` out dir, or its summary.json")->required();
+
+  hil::launcher::MonitorOptions mon;
+  auto* cmd_monitor = app.add_subcommand(
+      "monitor", "Look at a running bench over DDS only (this host or another on the domain): its participants "
+                 "and topics, a topic's rate or samples, the nodes' and devices' health");
+  cmd_monitor->require_subcommand(1);
+  auto domain_opt = [&](CLI::App* c) {
+    c->add_option("--domain", mon.domain, "DDS domain of the bench (0-232)")
+        ->check(CLI::Range(0, 232))
+        ->capture_default_str();
+  };
+  auto* cmd_topics = cmd_monitor->add_subcommand(
+      "topics", "Participants (node name, host, pid) and topics (writers, readers, rate measured while listening) "
+                "discovered through DDS's built-in topics. Exit 0, 1 when no other participant is on the domain.");
+  domain_opt(cmd_topics);
+  cmd_topics->add_option("--wait", mon.wait_s, "Listen this long before printing [s]")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+  auto* cmd_hz = cmd_monitor->add_subcommand(
+      "hz", "The rate of one topic, one line per window, and the total at the end. Exit 0, 1 when no sample came.");
+  cmd_hz->add_option("topic", mon.topic, "Topic: " + hil::launcher::monitor_topic_names())->required();
+  domain_opt(cmd_hz);
+  cmd_hz->add_option("--window", mon.window_s, "Window of each line [s]")->check(CLI::Range(0.1, 600.0))->capture_default_str();
+  cmd_hz->add_option("--duration", mon.duration_s, "Stop after this long [s] (0: at Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  auto* cmd_echo = cmd_monitor->add_subcommand(
+      "echo", "The samples of one topic as JSON lines ({\"topic\": ..., \"sample\": {...}}), the latest kept "
+              "value first. Exit 0, 1 when no sample came.");
+  cmd_echo->add_option("topic", mon.topic, "Topic: " + hil::launcher::monitor_topic_names())->required();
+  domain_opt(cmd_echo);
+  cmd_echo->add_option("--count", mon.count, "Stop after this many samples (0: no limit)")->capture_default_str();
+  cmd_echo->add_option("--duration", mon.duration_s, "Stop after this long [s] (0: at Ctrl-C or --count)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  auto* cmd_health = cmd_monitor->add_subcommand(
+      "health", "Live table of the nodes (state, sim time, report age, errors, deadline misses) and CAN devices "
+                "(NMT state, heartbeat, timeouts, last EMCY), and the last fault events; refreshed every second. "
+                "Exit 0, 1 when no health report came.");
+  domain_opt(cmd_health);
+  cmd_health->add_option("--duration", mon.duration_s, "Stop after this long [s] (0: at Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  cmd_health->add_flag("--once", mon.once, "Print one table after --wait seconds and exit");
+  cmd_health->add_option("--wait", mon.wait_s, "With --once: listen this long first [s]")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -162,6 +218,11 @@ int main(int argc, char** argv) {
   if (*cmd_bench) return hil::launcher::run_bench(bench);
   if (*cmd_inject) return hil::launcher::run_fault_inject(inject);
   if (*cmd_report) return hil::launcher::run_fault_report(report);
+  if (*cmd_html) return hil::launcher::run_report(report_dir, std::cout, std::cerr);
+  if (*cmd_topics) return hil::launcher::monitor_topics(mon, std::cout, std::cerr);
+  if (*cmd_hz) return hil::launcher::monitor_hz(mon, std::cout, std::cerr);
+  if (*cmd_echo) return hil::launcher::monitor_echo(mon, std::cout, std::cerr);
+  if (*cmd_health) return hil::launcher::monitor_health(mon, std::cout, std::cerr);
   if (*cmd_sdo) {
     sdo.write = sdo_op == "write";
     if (*value_opt) sdo.value = sdo_value;

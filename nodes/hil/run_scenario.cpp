@@ -24,6 +24,7 @@
 #include "bus/dds/topics.hpp"
 #include "nodes/adcs/law_factory.hpp"
 #include "nodes/common/yaml_reader.hpp"
+#include "nodes/hil/report.hpp"
 #include "nodes/hil/supervisor.hpp"
 
 namespace hil::launcher {
@@ -326,7 +327,7 @@ int run_scenario(const RunOptions& opts) {
   std::unique_ptr<dds::Reader<msg::FaultEvent>> fault_reader;
   std::vector<msg::FaultEvent> fault_log;
   try {
-    participant = std::make_unique<dds::Participant>(opts.domain);
+    participant = std::make_unique<dds::Participant>(opts.domain, dds::ParticipantOptions{.name = "hil run"});
     clock = std::make_unique<dds::Reader<msg::SimClock>>(*participant);
     fault_reader = std::make_unique<dds::Reader<msg::FaultEvent>>(*participant);
   } catch (const std::exception& e) {
@@ -1019,6 +1020,9 @@ int run_scenario(const RunOptions& opts) {
     f << summary.dump(2) << "\n";
     if (!f) std::fprintf(stderr, "hil run: cannot write %s/summary.json\n", out.c_str());
   }
+  if (const std::string why = write_report(out, &summary); !why.empty()) {
+    std::fprintf(stderr, "hil run: no report.html: %s\n", why.c_str());
+  }
 
   // 5. Report.
   std::printf("scenario %s: %s\n", sc.name.c_str(), passed ? "PASSED" : "FAILED");
@@ -1068,6 +1072,7 @@ int run_scenario(const RunOptions& opts) {
     }
   }
   std::printf("  summary: %s\n", (out / "summary.json").c_str());
+  std::printf("  report:  %s\n", (out / "report.html").c_str());
   if (interrupted) return kExitInterrupted;
   return passed ? kExitPassed : kExitFailed;
 }

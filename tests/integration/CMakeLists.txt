@@ -14,3 +14,11 @@ target_compile_definitions(test_dds_threads PRIVATE HIL_EXE="$<TARGET_FILE:hil>"
 add_dependencies(test_dds_threads hil)
 hil_set_warnings(test_dds_threads)
 gtest_discover_tests(test_dds_threads PROPERTIES LABELS integration TIMEOUT 300)
+
+# `hil monitor` against a running bench and with nothing running; the run's report.html.
+add_executable(test_monitor test_monitor.cpp)
+target_link_libraries(test_monitor PRIVATE hil::test_support nlohmann_json::nlohmann_json)
+target_compile_definitions(test_monitor PRIVATE HIL_EXE="$<TARGET_FILE:hil>")
+add_dependencies(test_monitor hil)
+hil_set_warnings(test_monitor)
+gtest_discover_tests(test_monitor PROPERTIES LABELS integration TIMEOUT 300)

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "bus/dds/topics.hpp"
+#include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using hil::test::TempDir;
@@ -25,43 +26,11 @@ namespace {
 // the same test only when their pids agree mod 4. Stays within 100..199.
 uint32_t domain_for(int offset) { return static_cast<uint32_t>(100 + (getpid() % 4) * 25 + offset); }
 
-struct Proc {
-  pid_t pid = -1;
-  std::filesystem::path output;
-};
+using hil::test::Proc;
+using hil::test::wait_exit;
 
 Proc spawn_hil(const std::vector<std::string>& args, const std::filesystem::path& output) {
-  Proc p;
-  p.output = output;
-  p.pid = fork();
-  if (p.pid == 0) {
-    std::FILE* f = std::fopen(output.c_str(), "w");
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    std::vector<char*> argv;
-    std::string exe = HIL_EXE;
-    argv.push_back(exe.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  return p;
-}
-
-// Waits for the process; returns its exit code (or 128 + signal), -1 on timeout (then kills it).
-int wait_exit(pid_t pid, std::chrono::seconds limit) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  int st = 0;
-  while (std::chrono::steady_clock::now() < until) {
-    const pid_t r = waitpid(pid, &st, WNOHANG);
-    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &st, 0);
-  return -1;
+  return hil::test::spawn(HIL_EXE, args, output);
 }
 
 std::string slurp(const std::filesystem::path& f) { return hil::test::read_text(f); }
