@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bus/dds/topics.hpp"
+#include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using hil::test::TempDir;
@@ -28,6 +29,13 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 
 namespace {
+
+// Participant options asking SCHED_FIFO priority `p` for Cyclone's threads.
+hil::dds::ParticipantOptions fifo(int p) {
+  hil::dds::ParticipantOptions o;
+  o.threads_fifo_priority = p;
+  return o;
+}
 
 std::string slurp(const std::filesystem::path& f) { return hil::test::read_text(f); }
 
@@ -144,7 +152,7 @@ TEST(DdsThreads, PermittedProcessRunsCycloneThreadsFifoAtThePriority) {
   const uint32_t domain = 208;
   const pid_t writer = spawn_clock_writer(domain, 3s);
   {
-    hil::dds::Participant p(domain, hil::dds::ParticipantOptions{.threads_fifo_priority = 70});
+    hil::dds::Participant p(domain, fifo(70));
     EXPECT_EQ(p.threads_fifo_priority(), 70);
     EXPECT_EQ(p.threads_refused(), "");
     const auto threads = wait_threads(getpid(), kCycloneRt, 3000ms);
@@ -172,10 +180,10 @@ TEST(DdsThreads, FirstParticipantFixesTheDomainsThreadsForTheProcess) {
     GTEST_SKIP() << "this process may not use SCHED_FIFO: " << why;
   }
   ::unsetenv("CYCLONEDDS_URI");
-  hil::dds::Participant a(207, hil::dds::ParticipantOptions{.threads_fifo_priority = 60});
+  hil::dds::Participant a(207, fifo(60));
   hil::dds::Participant b(207);  // shares the domain: its threads are a's
   EXPECT_EQ(b.threads_fifo_priority(), 60);
-  hil::dds::Participant c(207, hil::dds::ParticipantOptions{.threads_fifo_priority = 50});
+  hil::dds::Participant c(207, fifo(50));
   EXPECT_EQ(c.threads_fifo_priority(), 60);
   EXPECT_EQ(c.threads_refused(), "domain 207 already existed in this process with SCHED_FIFO 60 threads");
 }
@@ -195,7 +203,7 @@ TEST(DdsThreads, UserConfigurationIsCombinedWithTheThreads) {
   const auto file = dir.write("user.xml", user);
   ::setenv("CYCLONEDDS_URI", ("file://" + file.string()).c_str(), 1);
   {
-    hil::dds::Participant p(209, hil::dds::ParticipantOptions{.threads_fifo_priority = 60});
+    hil::dds::Participant p(209, fifo(60));
     EXPECT_EQ(p.threads_fifo_priority(), 60);
     const auto threads = wait_threads(getpid(), {"recv"}, 3000ms);
     const auto it = threads.find("recv");
@@ -227,7 +235,7 @@ TEST(DdsThreads, UnprivilegedProcessFallsBackToTheDefaultAndStillWorks) {
     std::string report;
     int rc = 0;
     try {
-      hil::dds::Participant p(210, hil::dds::ParticipantOptions{.threads_fifo_priority = 70});
+      hil::dds::Participant p(210, fifo(70));
       report = p.threads_refused();
       if (p.threads_fifo_priority() != 0) rc |= 1;
       // Works: a sample through the domain.
@@ -277,51 +285,19 @@ const std::string kBench = std::string(HIL_SOURCE_DIR) + "/tests/integration/dat
 
 std::filesystem::path bin_dir() { return std::filesystem::path(HIL_EXE).parent_path(); }
 
-struct Proc {
-  pid_t pid = -1;
-  std::filesystem::path output;
-};
+using hil::test::Proc;
+using hil::test::wait_exit;
 
 // Starts `exe args...` with stdout and stderr into `output`; `as` (if set) drops to that user
 // (and its group, without a real-time limit) first.
 Proc spawn(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& output,
            const passwd* as = nullptr) {
-  Proc p;
-  p.output = output;
-  p.pid = fork();
-  if (p.pid == 0) {
-    std::FILE* f = std::fopen(output.c_str(), "w");
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    if (as != nullptr) {
-      const rlimit zero{0, 0};
-      (void)setrlimit(RLIMIT_RTPRIO, &zero);
-      if (setgid(as->pw_gid) != 0 || setuid(as->pw_uid) != 0) _exit(126);
-    }
-    std::vector<char*> argv;
-    std::string e = exe;
-    argv.push_back(e.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(e.c_str(), argv.data());
-    _exit(127);
-  }
-  return p;
-}
-
-// Waits for the process; returns its exit code (or 128 + signal), -1 on timeout (then kills it).
-int wait_exit(pid_t pid, std::chrono::seconds limit) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  int st = 0;
-  while (std::chrono::steady_clock::now() < until) {
-    const pid_t r = waitpid(pid, &st, WNOHANG);
-    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    std::this_thread::sleep_for(50ms);
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &st, 0);
-  return -1;
+  return hil::test::spawn(exe, args, output, [as] {
+    if (as == nullptr) return;
+    const rlimit zero{0, 0};
+    (void)setrlimit(RLIMIT_RTPRIO, &zero);
+    if (setgid(as->pw_gid) != 0 || setuid(as->pw_uid) != 0) _exit(126);
+  });
 }
 
 // Pid of a running node process whose command line names this out dir and node name.

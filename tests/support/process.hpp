@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,8 +20,10 @@ struct Proc {
   std::filesystem::path output;  ///< its stdout and stderr
 };
 
-/// Starts `exe args...` with stdout and stderr into `output`.
-inline Proc spawn(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& output) {
+/// Starts `exe args...` with stdout and stderr into `output`; `in_child` (if set) runs in the
+/// child just before exec (e.g. to drop privileges) and may _exit() on failure.
+inline Proc spawn(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& output,
+                  const std::function<void()>& in_child = {}) {
   Proc p;
   p.output = output;
   p.pid = fork();
@@ -29,6 +32,7 @@ inline Proc spawn(const std::string& exe, const std::vector<std::string>& args, 
     if (f == nullptr) _exit(126);
     dup2(fileno(f), 1);
     dup2(fileno(f), 2);
+    if (in_child) in_child();
     std::vector<char*> argv;
     std::string e = exe;
     argv.push_back(e.data());
