@@ -207,6 +207,13 @@ int run(node::NodeContext& ctx) {
   const bool lockstep_run = ctx.scenario.time.mode == config::TimeMode::lockstep;
   // Real time: sets counted for the wrong SYNC after a lost one (answer_lateness.hpp).
   constexpr int kShiftedSetsInARow = 3;
+  // ... recognised only with a control period of at least 50 ms (wall), answered within
+  // min(a quarter period, 10 ms) of the newer SYNC. With shorter periods (10x real time: 10 ms)
+  // answers later than a period are common while the processes warm up, and three of them in
+  // a row were taken for a lost set; the count then stays as it is.
+  const int64_t period_wall_ns = static_cast<int64_t>(static_cast<double>(ctx.scenario.time.control_period_ns) /
+                                                      ctx.scenario.time.time_scale);
+  const int64_t shift_window_ns = period_wall_ns >= 50'000'000 ? std::min<int64_t>(period_wall_ns / 4, 10'000'000) : 0;
   can_gateway::ShiftJudge shifts(bridges.size(), kShiftedSetsInARow);  // tel_mutex
   std::vector<std::atomic<uint64_t>> shifted_pending(bridges.size());  // the count it was moved to (0: none)
   for (auto& p : shifted_pending) p = 0;
@@ -330,11 +337,16 @@ int run(node::NodeContext& ctx) {
             // The n-th complete set answers the n-th SYNC sent ...
             uint64_t n = b.sets();
             // ... unless, in real time, sets were lost: the count then lags the SYNCs by as many.
+            // A set is taken for the answer to a newer SYNC only when it came promptly after that
+            // SYNC, as a device that answers every SYNC does (a late answer to its own SYNC lands
+            // anywhere in the period); and only with periods long against answer times.
             const uint64_t lag = sync_sent_ns.size() > n + 1 ? sync_sent_ns.size() - 1 - n : 0;
+            const bool shift_candidate =
+                lag > 0 && shift_window_ns > 0 && node::monotonic_ns() - sync_sent_ns.back() <= shift_window_ns;
             bool lagging = false;
             if (!lockstep_run) {
-              const uint64_t skip = shifts.on_set(bi, lag);
-              lagging = lag > 0 && skip == 0;
+              const uint64_t skip = shifts.on_set(bi, shift_candidate ? lag : 0);
+              lagging = shift_candidate && skip == 0;
               if (skip > 0) {
                 for (uint64_t k = n; k < n + skip && k < sync_ticks.size(); ++k) {
                   publish_telemetry(b, sync_ticks[k].first, sync_ticks[k].second, true);

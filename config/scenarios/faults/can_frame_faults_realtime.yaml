@@ -3,14 +3,16 @@
 # n-th SYNC). The walking-skeleton spacecraft damps its rate with two wheels at 10 Hz:
 #  - 8..10 s: 20 % of rw_x's TPDO1 (0x191, speed and torque) lost. Every lost set makes the
 #    count lag the SYNCs by one; three sets in a row that each complete one SYNC after the one
-#    they answer by count are a lost set (answer_lateness.hpp, ShiftJudge): the count moves on,
-#    the skipped tick goes out stale, telemetry_lost;
+#    they answer by count, promptly after the newer SYNC (within 10 ms), are a lost set
+#    (answer_lateness.hpp, ShiftJudge): the count moves on, the skipped tick goes out stale,
+#    telemetry_lost;
 #  - 16..19 s: rw_x's TPDO1 70 ms late (less than the 100 ms period): every set still answers
 #    its own SYNC, 70 ms behind rw_y's; the third in a row makes telemetry_late;
 #  - 24..26 s: rw_x's TPDO1 150 ms late, longer than the period. Each set then completes after
-#    the next SYNC, indistinguishable from a lost set followed by sets on time (CiA 301's
-#    synchronous window, 0x1007, draws the same line): telemetry_lost, and the sets are counted
-#    one SYNC late while the delay lasts (their values one tick old).
+#    the next SYNC, but 50 ms after it, not promptly as an answer to it would: still counted for
+#    its own SYNC, 150 ms behind rw_y's, telemetry_late. (A delay of a whole period plus a few
+#    ms could not be told from a lost set; CiA 301's synchronous window, 0x1007, draws the
+#    same line.)
 # The frames hit are the same on every run; when, in wall time, is not.
 scenario: can_frame_faults_realtime
 description: skeleton damping in real time with lost and late CAN frames
