@@ -377,8 +377,13 @@ int run(node::NodeContext& ctx) {
       if (w.wheel < n_wheels) {
         // The residuals need the body rate and the command of the report's tick.
         const auto slot4 = static_cast<std::size_t>(w.tick % 4);
-        // A stale republication (the device did not answer) carries no new measurement.
-        if ((w.status & msg::kTelemetryStale) == 0 && omega_seen_tick[slot4] == static_cast<int64_t>(w.tick) &&
+        // A stale republication (the device did not answer) carries no new measurement. In real
+        // time the first second is not judged: while the processes warm up a wheel's effect can
+        // miss the plant's tick, and the rotor then does not follow the torque the drive reports
+        // (seen at 10x real time: a bearing residual at 0.5 s on a healthy wheel, 1 run in 6).
+        constexpr int64_t kRealtimeWarmUpNs = 1'000'000'000;
+        if ((lockstep || w.t_ns >= kRealtimeWarmUpNs) && (w.status & msg::kTelemetryStale) == 0 &&
+            omega_seen_tick[slot4] == static_cast<int64_t>(w.tick) &&
             commanded_tick[slot4] == static_cast<int64_t>(w.tick)) {
           const auto& wheel = sc.wheels[w.wheel];
           const double h = wheel.inertia_kg_m2 * (w.speed_rad_s + wheel.axis_B.dot(omega_seen[slot4]));
