@@ -6,8 +6,8 @@
 // alike; a fault on one device's frames (can_frame_delay, a congested transceiver) slows only
 // its own. On a slow machine the devices answer one after another (the vcan tier's emulated VM:
 // one device 25 ms behind the fastest at p50, 75 ms at p99), so each device's own usual
-// behind is learnt (an average and a spread, from its first sets and every set not late), and a
-// set is late when it is more than max(late_ns, 6 spreads) behind beyond that. A device that
+// behind is learnt (an average and a spread, from its first sets and every set not late, a set
+// it answers first counting 0 behind), and a set is late when it is more than max(late_ns, 6 spreads) behind beyond that. A device that
 // answers a SYNC first, or has no peer, is judged by the absolute rule the caller gives (a
 // floor, or twice the slowest recent tick period). That rule alone hid a steady delay after one
 // set: the delayed answers made the ticks slower, and the slower ticks raised the threshold.
@@ -45,23 +45,27 @@ class LatenessJudge {
     Verdict v;
     if (i >= run_.size() || n >= fastest_.size()) return v;
     int64_t& fastest = fastest_[n];
-    if (fastest == kNone) {
+    Usual& u = usual_[i];
+    if (fastest == kNone) {  // first to answer: 0 behind, judged by the absolute rule
       v.late = hop_ns > absolute_late_ns;
       fastest = hop_ns;
     } else {
       v.behind_ns = std::max<int64_t>(0, hop_ns - fastest);
-      Usual& u = usual_[i];
-      const double b = static_cast<double>(v.behind_ns);
       if (u.sets >= kLearnSets) {
-        v.late = b - u.mean > std::max(static_cast<double>(late_ns_), 6.0 * u.spread);
-      }
-      if (!v.late) {  // a late set does not teach what is usual
-        const double a = u.sets < kLearnSets ? 1.0 / (u.sets + 1) : 1.0 / 16.0;
-        u.spread += a * (std::abs(b - u.mean) - u.spread);
-        u.mean += a * (b - u.mean);
-        ++u.sets;
+        v.late = static_cast<double>(v.behind_ns) - u.mean >
+                 std::max(static_cast<double>(late_ns_), 6.0 * u.spread);
       }
       fastest = std::min(fastest, hop_ns);
+    }
+    // Every set not late teaches what is usual, a first answer too (0 behind): a device that
+    // usually answers first would otherwise still be learning, unjudged, when delayed, and
+    // learn the delay as its usual.
+    if (!v.late) {
+      const double b = static_cast<double>(v.behind_ns);
+      const double a = u.sets < kLearnSets ? 1.0 / (u.sets + 1) : 1.0 / 16.0;
+      u.spread += a * (std::abs(b - u.mean) - u.spread);
+      u.mean += a * (b - u.mean);
+      ++u.sets;
     }
     run_[i] = v.late ? run_[i] + 1 : 0;
     v.detection = run_[i] == in_a_row_;

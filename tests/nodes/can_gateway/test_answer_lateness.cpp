@@ -61,6 +61,31 @@ TEST(LatenessJudge, ADeviceUsuallyBehindIsJudgedAgainstItsUsual) {
 }
 
 // While a device's usual is learnt, nothing it does is late.
+// The device delayed is the one that usually answers first (the vcan tier's VM: rw_x answered
+// first in most sets, rw_y 4 ms later). Answering first is a set 0 behind: it teaches the usual
+// like any other, so the device is judged once delayed, not learning its delay as usual.
+TEST(LatenessJudge, TheUsuallyFastestDeviceIsJudgedWhenDelayed) {
+  LatenessJudge j(2, 512, 50 * kMs, 3);
+  uint64_t n = 0;
+  for (; n < 350; ++n) {
+    j.on_sync();
+    EXPECT_FALSE(j.on_answer(0, n, 1 * kMs + static_cast<int64_t>(n % 3) * 100'000, 400 * kMs).late);
+    EXPECT_FALSE(j.on_answer(1, n, 5 * kMs + static_cast<int64_t>(n % 5) * kMs, 400 * kMs).late);
+  }
+  int detections = 0;
+  uint64_t detected_at = 0;
+  for (uint64_t k = 0; k < 30; ++k, ++n) {
+    j.on_sync();
+    j.on_answer(1, n, 5 * kMs, 400 * kMs);
+    if (j.on_answer(0, n, 151 * kMs, 400 * kMs).detection) {
+      ++detections;
+      detected_at = k;
+    }
+  }
+  EXPECT_EQ(detections, 1);
+  EXPECT_EQ(detected_at, 2U);
+}
+
 TEST(LatenessJudge, NothingIsJudgedWhileTheUsualIsLearnt) {
   LatenessJudge j(2, 64, 50 * kMs, 3);
   for (uint64_t n = 0; n < static_cast<uint64_t>(LatenessJudge::kLearnSets); ++n) {
