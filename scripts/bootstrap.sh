@@ -31,9 +31,13 @@ packages=(
   can-utils iproute2 gnuplot-nox
   qemu-system-x86 busybox-static cpio xz-utils tshark
   python3-can rt-tests
+  libcpp-httplib-dev nodejs chromium
 )
 
 missing=()
+# Debian's nodejs has npm apart; a nodejs package that carries npm itself (NodeSource) conflicts
+# with Debian's npm, so npm is asked for only when the command is missing.
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
@@ -61,6 +65,9 @@ case "$mode" in
     "$build/bin/hil" run config/scenarios/two_wheel_damping.yaml --out "$out"
     ;;
   test)
+    # The browser test (Debian's chromium driven by playwright-core) and the recordings' check
+    # with the MCAP reference reader (@mcap/core) run on Node.js; versions pinned in tests/js.
+    npm ci --prefix tests/js --no-audit --no-fund --loglevel=error
     # shellcheck disable=SC2086
     ctest --test-dir "$build" --output-on-failure -j"$(nproc)" ${CTEST_ARGS:-}
     ;;
