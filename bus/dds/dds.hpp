@@ -40,6 +40,8 @@
 #include <system_error>
 #include <vector>
 
+#include "bus/dds/sequence_check.hpp"
+
 namespace hil::dds {
 
 /// Error category of Cyclone retcodes (negative dds_return_t). message() gives the retcode's
@@ -226,6 +228,14 @@ struct QosProfile {
 template <class Msg>
 struct TopicTraits;
 
+/// What came with a sample besides its data.
+struct SampleMeta {
+  bool valid = false;        ///< it carried data (not a dispose/unregister notification)
+  int64_t source_ns = 0;     ///< writer's source timestamp (dds_time(), CLOCK_REALTIME ns)
+  uint64_t writer = 0;       ///< publication handle of the writer
+  uint32_t seq = 0;          ///< the writer's write count when it wrote this sample (1, 2, ...)
+};
+
 /// Conversion between a domain message and its generated wire type. Declared here, defined and
 /// explicitly instantiated for every domain message in bus/dds/topics.cpp (the only translation
 /// unit that sees the generated header). All functions: no allocation, no exceptions.
@@ -233,13 +243,13 @@ template <class Msg>
 struct WireCodec {
   /// The idlc topic descriptor of the wire type.
   static const dds_topic_descriptor_t* descriptor() noexcept;
-  /// Zeroes a wire sample, converts `m` into it and dds_write()s it. Returns the retcode.
-  static dds_return_t write(dds_entity_t writer, const Msg& m) noexcept;
+  /// Zeroes a wire sample, converts `m` into it, stamps `seq` and dds_write()s it. Returns the
+  /// retcode.
+  static dds_return_t write(dds_entity_t writer, const Msg& m, uint32_t seq) noexcept;
   /// dds_take() of at most one sample into a stack wire sample. Returns the number of samples
-  /// taken (0 or 1) or a negative retcode; `valid` tells whether it carried data (false for
-  /// dispose/unregister notifications); `out` is written only when it did; `source_ns` is the
-  /// writer's source timestamp (dds_time(), CLOCK_REALTIME ns).
-  static dds_return_t take(dds_entity_t reader, Msg& out, bool& valid, int64_t& source_ns) noexcept;
+  /// taken (0 or 1) or a negative retcode; `meta.valid` tells whether it carried data (false
+  /// for dispose/unregister notifications); `out` is written only when it did.
+  static dds_return_t take(dds_entity_t reader, Msg& out, SampleMeta& meta) noexcept;
 };
 
 /// What a reader knows about its writers' timeliness, as DDS reports it.
@@ -281,7 +291,7 @@ class Writer {
   /// a reliable keep-all reader is full), counted in failures() with last_error().
   /// Real-time: no allocation in this layer, no exceptions.
   [[nodiscard]] bool write(const Msg& m) noexcept {
-    const dds_return_t rc = WireCodec<Msg>::write(writer_.get(), m);
+    const dds_return_t rc = WireCodec<Msg>::write(writer_.get(), m, ++attempts_);
     if (rc < 0) {
       ++failures_;
       last_error_ = rc;
@@ -306,6 +316,7 @@ class Writer {
  private:
   Entity topic_;  // deleted after the writer (reverse declaration order)
   Entity writer_;
+  uint32_t attempts_ = 0;  // stamped as seq: a failed write leaves a gap readers can count
   uint64_t written_ = 0;
   uint64_t failures_ = 0;
   dds_return_t last_error_ = 0;
@@ -328,12 +339,11 @@ class Reader {
   /// Real-time: no allocation in this layer, no blocking, no exceptions.
   [[nodiscard]] bool take(Msg& out) noexcept {
     for (;;) {
-      bool valid = false;
-      int64_t source_ns = 0;
-      if (WireCodec<Msg>::take(reader_.get(), out, valid, source_ns) <= 0) return false;
-      if (valid) {
+      if (WireCodec<Msg>::take(reader_.get(), out, meta_) <= 0) return false;
+      if (meta_.valid) {
         ++taken_;
-        last_hop_ns_ = dds_time() - source_ns;
+        last_hop_ns_ = dds_time() - meta_.source_ns;
+        sequence_.on_sample(meta_.writer, meta_.seq);
         return true;
       }
     }
@@ -359,6 +369,10 @@ class Reader {
   /// timestamp) to this take [ns]. Includes the wait until the reading thread got to it.
   /// Both ends use CLOCK_REALTIME: across hosts it is only as good as their clock sync.
   int64_t last_hop_ns() const noexcept { return last_hop_ns_; }
+  /// Source timestamp, writer and sequence number of the sample take() returned last.
+  const SampleMeta& last_meta() const noexcept { return meta_; }
+  /// Gaps in the writers' sequence numbers of the samples taken (see SequenceCheck).
+  const SequenceCheck& sequence() const noexcept { return sequence_; }
   /// Samples DDS reported lost or rejected on this reader (sample-lost + sample-rejected).
   uint64_t lost() const noexcept { return detail::lost_samples(reader_.get()); }
   /// Requested-deadline and liveliness status (see ReaderWatch). Real-time: no allocation.
@@ -370,6 +384,8 @@ class Reader {
   Entity reader_;
   uint64_t taken_ = 0;
   int64_t last_hop_ns_ = 0;
+  SampleMeta meta_;
+  SequenceCheck sequence_;
 };
 
 /// A guard condition: a flag another thread (or a signal-safe path) raises to wake a WaitSet.

@@ -411,21 +411,24 @@ const dds_topic_descriptor_t* WireCodec<Msg>::descriptor() noexcept {
 }
 
 template <class Msg>
-dds_return_t WireCodec<Msg>::write(dds_entity_t writer, const Msg& m) noexcept {
+dds_return_t WireCodec<Msg>::write(dds_entity_t writer, const Msg& m, uint32_t seq) noexcept {
   typename Wire<Msg>::type w{};  // zeroed: padding and unused entries go out as zero
   to_wire(m, w);
+  w.seq = seq;
   return dds_write(writer, &w);
 }
 
 template <class Msg>
-dds_return_t WireCodec<Msg>::take(dds_entity_t reader, Msg& out, bool& valid, int64_t& source_ns) noexcept {
+dds_return_t WireCodec<Msg>::take(dds_entity_t reader, Msg& out, SampleMeta& meta) noexcept {
   typename Wire<Msg>::type w{};
   void* samples[1] = {&w};  // caller-provided buffer: Cyclone deserialises into it, no loan
   dds_sample_info_t info{};
   const dds_return_t n = dds_take(reader, samples, &info, 1, 1);
-  valid = n > 0 && info.valid_data;
-  source_ns = info.source_timestamp;
-  if (valid) from_wire(w, out);
+  meta.valid = n > 0 && info.valid_data;
+  meta.source_ns = info.source_timestamp;
+  meta.writer = info.publication_handle;
+  meta.seq = w.seq;
+  if (meta.valid) from_wire(w, out);
   return n;
 }
 

@@ -756,5 +756,106 @@ TEST(DdsParticipant, BadConfigurationThrows) {
   ::unsetenv("CYCLONEDDS_URI");
 }
 
+// ---- sequence numbers: samples lost between a writer and a reader -----------------------------
+
+TEST(DdsSequence, EverySampleOfTwoWritersArrivesInSequence) {
+  Participant p(test_domain());
+  const std::string topic = unique_topic("WheelCommand");
+  Writer<msg::WheelCommand> w1(p, QosProfile::stream(), topic);
+  Writer<msg::WheelCommand> w2(p, QosProfile::stream(), topic);
+  Reader<msg::WheelCommand> r(p, QosProfile::stream(), topic);
+  ASSERT_TRUE(w1.wait_matched(1, kTimeout));
+  ASSERT_TRUE(w2.wait_matched(1, kTimeout));
+  msg::WheelCommand c{};
+  for (uint64_t k = 1; k <= 10; ++k) {
+    c.tick = k;
+    ASSERT_TRUE(w1.write(c));
+    ASSERT_TRUE(w2.write(c));
+  }
+  msg::WheelCommand got{};
+  std::set<uint64_t> writers;
+  while (r.taken() < 20 && take_within(p, r, got)) {
+    EXPECT_EQ(r.last_meta().seq, got.tick);  // each writer's n-th write carries seq n
+    writers.insert(r.last_meta().writer);
+  }
+  EXPECT_EQ(r.taken(), 20u);
+  EXPECT_EQ(writers.size(), 2u);
+  EXPECT_EQ(r.sequence().missing(), 0u);
+  EXPECT_EQ(r.sequence().before_first(), 0u);
+  EXPECT_EQ(r.sequence().out_of_order(), 0u);
+}
+
+// A keep-last 1 reader that does not take in time loses samples to its own history: the gap in
+// the writer's sequence shows it (what a recorder falling behind would lose).
+TEST(DdsSequence, SamplesOverwrittenInTheReadersHistoryAreMissing) {
+  Participant p(test_domain());
+  const std::string topic = unique_topic("NodeHealth");
+  Writer<msg::NodeHealth> w(p, QosProfile::state(), topic);
+  Reader<msg::NodeHealth> r(p, QosProfile::state(), topic);
+  ASSERT_TRUE(w.wait_matched(1, kTimeout));
+  msg::NodeHealth h{};
+  h.t_ns = 1;
+  ASSERT_TRUE(w.write(h));
+  msg::NodeHealth got{};
+  ASSERT_TRUE(take_within(p, r, got));
+  EXPECT_EQ(r.last_meta().seq, 1u);
+  for (int k = 2; k <= 5; ++k) {
+    h.t_ns = k;
+    ASSERT_TRUE(w.write(h));
+  }
+  std::this_thread::sleep_for(200ms);  // let them overwrite each other in the reader's history
+  while (got.t_ns < 5 && take_within(p, r, got)) {
+  }
+  EXPECT_EQ(got.t_ns, 5);
+  EXPECT_EQ(r.last_meta().seq, 5u);
+  EXPECT_GE(r.sequence().missing(), 1u);
+  EXPECT_EQ(r.taken() + r.sequence().missing(), 5u);  // every write was taken or counted missing
+}
+
+TEST(DdsSequence, CheckCountsGapsLateJoinsReordersAndOverflow) {
+  SequenceCheck s;
+  s.on_sample(7, 3);  // joined late: 1 and 2 were written before
+  s.on_sample(7, 4);
+  s.on_sample(7, 7);  // 5 and 6 not (yet) seen
+  EXPECT_EQ(s.missing(), 2u);
+  s.on_sample(7, 6);  // older than the newest: fills its gap (keyed topics arrive so)
+  s.on_sample(7, 6);  // twice
+  s.on_sample(9, 1);  // a second writer
+  s.on_sample(9, 2);
+  EXPECT_EQ(s.before_first(), 2u);
+  EXPECT_EQ(s.missing(), 1u);
+  EXPECT_EQ(s.out_of_order(), 1u);
+  EXPECT_EQ(s.duplicates(), 1u);
+  EXPECT_EQ(s.writers(), 2u);
+  SequenceCheck full;
+  for (uint64_t w = 1; w <= SequenceCheck::kWriters + 3; ++w) full.on_sample(w, 1);
+  EXPECT_EQ(full.writers(), SequenceCheck::kWriters);
+  EXPECT_EQ(full.untracked(), 3u);
+}
+
+// Gaps are counted whether they stay in the window or leave it, and a sample older than the
+// window that still comes is taken back out of the count.
+TEST(DdsSequence, GapsInAndBeyondTheWindow) {
+  SequenceCheck s;
+  s.on_sample(1, 1);
+  s.on_sample(1, 10);    // 2..9 open
+  EXPECT_EQ(s.missing(), 8u);
+  s.on_sample(1, 200);   // 2..9 and 11..199 missing: 8 + 189
+  EXPECT_EQ(s.missing(), 197u);
+  s.on_sample(1, 264);   // 201..263 open, and the window moved by exactly 64
+  EXPECT_EQ(s.missing(), 197u + 63u);
+  for (uint32_t q = 201; q < 264; ++q) s.on_sample(1, q);  // every one comes after all
+  EXPECT_EQ(s.missing(), 197u);
+  s.on_sample(1, 5);     // long after: counted missing before, not now
+  EXPECT_EQ(s.missing(), 196u);
+  EXPECT_EQ(s.duplicates(), 0u);
+  // Two instances of one writer taken in instance order: every sample arrives, out of order.
+  SequenceCheck keyed;
+  for (uint32_t q = 1; q <= 40; q += 2) keyed.on_sample(3, q);  // instance x: odd writes
+  for (uint32_t q = 2; q <= 40; q += 2) keyed.on_sample(3, q);  // instance y: even writes
+  EXPECT_EQ(keyed.missing(), 0u);
+  EXPECT_EQ(keyed.out_of_order(), 19u);  // 2, 4, ..., 38 (40 is the newest when it comes)
+}
+
 }  // namespace
 }  // namespace hil::dds
