@@ -158,6 +158,9 @@ int run_node(int argc, char** argv, config::NodeType type,
                  "The redundant CAN bus (heartbeats only), for scenarios with can.redundant");
   app.add_option("--log-level", ctx.opts.log_level,
                  "trace|debug|info|warn|error|critical|off (default: SPDLOG_LEVEL or info)");
+  app.add_option("--wait-for", ctx.opts.wait_for,
+                 "Clock master: also wait for this participant's NodeHealth active before tick 0 (repeatable; "
+                 "hil run's recorder)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -33,6 +33,9 @@ struct NodeOptions {
   std::string can = "auto";        ///< CAN channel spec (nodes on the CAN bus): the nominal bus
   std::string can_redundant;       ///< the redundant bus (scenario can.redundant), empty = none
   std::string log_level;           ///< spdlog level; empty = SPDLOG_LEVEL or info
+  /// Participants besides the scenario's nodes the clock master's start barrier waits for
+  /// (NodeHealth active): the launcher's recorder, so that tick 0 is recorded too.
+  std::vector<std::string> wait_for;
 };
 
 /// Publishes this node's NodeHealth and counts its errors and warnings.

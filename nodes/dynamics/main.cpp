@@ -170,6 +170,7 @@ int run(node::NodeContext& ctx) {
   for (const auto& n : sc.nodes) {
     if (n.name != ctx.opts.name) others.push_back(n.name);
   }
+  others.insert(others.end(), ctx.opts.wait_for.begin(), ctx.opts.wait_for.end());
   const auto missing = node::wait_for_active(*ctx.participant, others, std::chrono::seconds(30));
   if (node::stop_requested()) return 0;
   if (!missing.empty()) {

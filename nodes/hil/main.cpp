@@ -7,9 +7,12 @@
 #include <iostream>
 
 #include "nodes/hil/bench.hpp"
+#include "nodes/hil/dashboard.hpp"
 #include "nodes/hil/fault_report.hpp"
 #include "nodes/hil/fault_tool.hpp"
 #include "nodes/hil/monitor.hpp"
+#include "nodes/hil/record_tool.hpp"
+#include "nodes/hil/replay.hpp"
 #include "nodes/hil/report.hpp"
 #include "nodes/common/faults.hpp"
 #include "nodes/hil/can_tool.hpp"
@@ -48,6 +51,12 @@ int main(int argc, char** argv) {
                       "Wall-clock limit in seconds (default: 120 + 2 x the scenario's wall duration)");
   cmd_run->add_flag("!--no-progress", run.progress, "Do not print progress lines");
   cmd_run->add_flag("!--no-plots", run.plots, "Do not write PNG plots into OUT/plots (needs gnuplot)");
+  cmd_run->add_flag("!--no-record", run.record,
+                    "Do not record (OUT/recording.mcap: every DDS topic and CAN frame; CSV per channel in "
+                    "OUT/csv; criterion no_lost_samples)");
+  cmd_run->add_option("--dashboard", run.dashboard,
+                      "Serve the live dashboard at ADDR:PORT while the run goes (as `hil monitor web --listen`; "
+                      "e.g. 127.0.0.1:8080)");
   cmd_run->add_option("--baseline", run.baseline,
                       "Another run (summary.json or its out dir): record in this summary the ratio "
                       "baseline / this run of every error and jet-impulse metric both have");
@@ -156,6 +165,37 @@ int main(int argc, char** argv) {
                 "written, 2 no or bad summary.");
   cmd_html->add_option("run_dir", report_dir, "A `hil run` out dir, or its summary.json")->required();
 
+  std::string record_file, record_out;
+  auto* cmd_record = app.add_subcommand(
+      "record", "A run's recording (RUN_DIR/recording.mcap: every DDS topic and CAN frame, MCAP, opens in Foxglove "
+                "and PlotJuggler), closed or cut short by a killed recorder");
+  cmd_record->require_subcommand(1);
+  auto* cmd_record_info = cmd_record->add_subcommand(
+      "info", "Channels, message counts and spans; whether the file was closed. Exit 0 readable, 2 not.");
+  cmd_record_info->add_option("file", record_file, "The recording, or a `hil run` out dir")->required();
+  auto* cmd_record_export = cmd_record->add_subcommand(
+      "export", "One CSV per channel (fields flattened: a.b, name[0]). Exit 0 exported, 2 not readable.");
+  cmd_record_export->add_option("file", record_file, "The recording, or a `hil run` out dir")->required();
+  cmd_record_export->add_option("--out", record_out, "Directory for the CSV files")->required();
+
+  hil::launcher::ReplayOptions replay;
+  auto* cmd_replay = app.add_subcommand(
+      "replay", "Feed one node, alone on its own DDS domain, every input a lockstep run recorded (all it did not "
+                "write itself), paced as recorded, and compare its outputs with the run's. Exit 0 all matched, 1 an "
+                "output differed or did not come, 2 bad input.");
+  cmd_replay->add_option("run_dir", replay.run_dir, "A `hil run` out dir (recording.mcap, summary.json)")->required();
+  cmd_replay->add_option("--node", replay.node, "The node to replay (an adcs or sensors node of the scenario)")
+      ->required();
+  cmd_replay->add_option("--out", replay.out, "Where its log and replay.json go (default: RUN_DIR/replay-NODE)");
+  cmd_replay->add_option("--scenario", replay.scenario, "The scenario file (default: the one the run's summary names)");
+  cmd_replay->add_option("--domain", replay.domain, "DDS domain of the replay (0-232); nothing else should use it")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd_replay->add_option("--tolerance", replay.tolerance, "Largest |difference| of a numeric field that matches")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd_replay->add_flag("!--no-progress", replay.progress, "Do not print progress lines");
+
   hil::launcher::MonitorOptions mon;
   auto* cmd_monitor = app.add_subcommand(
       "monitor", "Look at a running bench over DDS only (this host or another on the domain): its participants "
@@ -203,6 +243,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();
 
+  hil::launcher::DashboardOptions web;
+  auto* cmd_web = cmd_monitor->add_subcommand(
+      "web", "Live web dashboard: serves a page (attitude, rates, wheels, gimbals, thrusters, DDS traffic, timing, "
+             "node and device health, fault events) updated while the bench runs, an event stream (/events) and "
+             "the latest values as JSON (/api/snapshot). Prints `dashboard: http://ADDR:PORT/` once it serves. "
+             "Exit 0 (after --duration), 1 when --duration ended with no sample, 2 bad input, 130 interrupted.");
+  cmd_web->add_option("--listen", web.listen, "ADDR:PORT to serve on ([::1]:PORT for IPv6; port 0: any free port; "
+                                              "0.0.0.0:PORT: every interface)")
+      ->capture_default_str();
+  cmd_web->add_option("--domain", web.domain, "DDS domain of the bench (0-232)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd_web->add_option("--rate", web.rate_hz, "Updates pushed to each browser per second, at most")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
+  cmd_web->add_option("--duration", web.duration_s, "Stop after this long [s] (0: at Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -215,6 +274,9 @@ int main(int argc, char** argv) {
   run.log_level = log_level;
 
   if (*cmd_run) return hil::launcher::run_scenario(run);
+  if (*cmd_replay) return hil::launcher::run_replay(replay, std::cout, std::cerr);
+  if (*cmd_record_info) return hil::launcher::record_info(record_file, std::cout, std::cerr);
+  if (*cmd_record_export) return hil::launcher::record_export(record_file, record_out, std::cout, std::cerr);
   if (*cmd_bench) return hil::launcher::run_bench(bench);
   if (*cmd_inject) return hil::launcher::run_fault_inject(inject);
   if (*cmd_report) return hil::launcher::run_fault_report(report);
@@ -223,6 +285,7 @@ int main(int argc, char** argv) {
   if (*cmd_hz) return hil::launcher::monitor_hz(mon, std::cout, std::cerr);
   if (*cmd_echo) return hil::launcher::monitor_echo(mon, std::cout, std::cerr);
   if (*cmd_health) return hil::launcher::monitor_health(mon, std::cout, std::cerr);
+  if (*cmd_web) return hil::launcher::monitor_web(web, std::cout, std::cerr);
   if (*cmd_sdo) {
     sdo.write = sdo_op == "write";
     if (*value_opt) sdo.value = sdo_value;

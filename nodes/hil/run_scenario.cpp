@@ -26,6 +26,7 @@
 #include "nodes/common/yaml_reader.hpp"
 #include "nodes/hil/report.hpp"
 #include "nodes/hil/supervisor.hpp"
+#include "nodes/recorder/csv_export.hpp"
 
 namespace hil::launcher {
 
@@ -273,6 +274,11 @@ int run_scenario(const RunOptions& opts) {
   for (const auto* n : entries) {
     launches.push_back({n->name, config::to_string(n->type), bin / config::executable_name(n->type),
                         common_args(n->name)});
+    // The clock master starts tick 0 once the recorder is up too (its readers matched).
+    if (opts.record && n->type == config::NodeType::dynamics) {
+      launches.back().args.push_back("--wait-for");
+      launches.back().args.push_back("recorder");
+    }
   }
   for (const auto& l : launches) {
     if (access(l.exe.c_str(), X_OK) != 0) {
@@ -424,6 +430,63 @@ int run_scenario(const RunOptions& opts) {
         }
         if (std::chrono::steady_clock::now() > until) {
           failure = "CAN bus " + b.spec + " (node '" + node + "') did not come up within 10 s";
+          break;
+        }
+      }
+    }
+    // The recorder: up, with its readers, before the first node writes anything.
+    if (opts.record && failure.empty()) {
+      const std::string node = "recorder";
+      std::vector<std::string> a{"--domain",  std::to_string(opts.domain),
+                                 "--out",     std::filesystem::absolute(out / "recording.mcap").string(),
+                                 "--metrics", std::filesystem::absolute(out / "nodes" / (node + ".json")).string()};
+      for (const Bus& b : buses) {  // can/A, can/B
+        a.push_back("--can");
+        a.push_back(b.spec);
+      }
+      if (!opts.log_level.empty()) {
+        a.push_back("--log-level");
+        a.push_back(opts.log_level);
+      }
+      const auto log = out / "logs" / (node + ".log");
+      std::filesystem::remove_all(out / "csv", ec);
+      infra.start({node, bin / "hil-recorder", a, {}, log});
+      types[node] = "recorder";
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (failure.empty() && !file_contains(log, "recording to")) {
+        if (auto st = infra.wait_any(std::chrono::milliseconds(20))) {
+          failure = "node '" + node + "' " + st->describe() + " before it started recording";
+        } else if (std::chrono::steady_clock::now() > until) {
+          failure = "the recorder did not start within 10 s (see " + log.string() + ")";
+        }
+      }
+    }
+    // The live dashboard, up before tick 0 so the page shows the run from its start.
+    if (!opts.dashboard.empty() && failure.empty()) {
+      const std::string node = "dashboard";
+      const auto log = out / "logs" / (node + ".log");
+      infra.start({node, bin / "hil", {"monitor", "web", "--listen", opts.dashboard, "--domain", std::to_string(opts.domain)},
+                   {}, log});
+      types[node] = "dashboard";
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      for (;;) {
+        std::string url;
+        {
+          std::ifstream f(log);
+          for (std::string line; url.empty() && std::getline(f, line);) {
+            if (line.rfind("dashboard: http", 0) == 0) url = line;
+          }
+        }
+        if (!url.empty()) {
+          std::fprintf(stderr, "hil run: %s\n", url.c_str());
+          break;
+        }
+        if (auto st = infra.wait_any(std::chrono::milliseconds(20))) {
+          failure = "the dashboard " + st->describe() + " (--dashboard " + opts.dashboard + "; see " + log.string() + ")";
+          break;
+        }
+        if (std::chrono::steady_clock::now() > until) {
+          failure = "the dashboard did not start within 10 s (see " + log.string() + ")";
           break;
         }
       }
@@ -777,7 +840,9 @@ int run_scenario(const RunOptions& opts) {
       n["signal"] = st.signal;
     }
     n["status"] = st.describe();
-    if (!(st.state == ChildState::exited && st.exit_code == 0)) ++bad_exits;
+    // The dashboard ends as `hil monitor web` does when stopped: 130.
+    const int clean_exit = types[st.name] == "dashboard" ? 130 : 0;
+    if (!(st.state == ChildState::exited && (st.exit_code == 0 || st.exit_code == clean_exit))) ++bad_exits;
     const auto j = read_json(out / "nodes" / (st.name + ".json"));
     if (j.is_object()) {
       if (j.contains("counters")) {
@@ -978,7 +1043,20 @@ int run_scenario(const RunOptions& opts) {
   nlohmann::json exits{{"name", "all_nodes_exit_0"}, {"metric", "nodes_failed"}, {"op", "<="},
                        {"limit", 0}, {"value", bad_exits}, {"passed", bad_exits == 0}};
   criteria.push_back(exits);
-  const bool passed = failure.empty() && completed && criteria_ok && bad_exits == 0;
+  // A recording loses nothing: every writer's sequence without a gap, nothing DDS or a CAN
+  // channel dropped (nodes/recorder/main.cpp).
+  bool recording_ok = true;
+  if (opts.record) {
+    const bool have = metrics.contains("lost_samples") && metrics["lost_samples"].is_number();
+    const double lost = have ? metrics["lost_samples"].get<double>() : 0.0;
+    recording_ok = have && lost <= 0.0;
+    nlohmann::json c{{"name", "no_lost_samples"}, {"metric", "lost_samples"}, {"op", "<="},
+                     {"limit", 0}, {"passed", recording_ok}};
+    if (have) c["value"] = lost;
+    else c["reason"] = "the recorder reported no lost_samples (see logs/recorder.log)";
+    criteria.push_back(c);
+  }
+  const bool passed = failure.empty() && completed && criteria_ok && bad_exits == 0 && recording_ok;
 
   nlohmann::json summary{{"scenario", sc.name},
                          {"file", opts.scenario.string()},
@@ -996,6 +1074,27 @@ int run_scenario(const RunOptions& opts) {
                          {"dds_domain", opts.domain},
                          {"time_mode", sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
   if (!failure.empty()) summary["failure"] = failure;
+  if (opts.record) {
+    // The CSV export, here rather than in the recorder: a long run's takes seconds, and the
+    // recorder is stopped within the same 5 s as the bus.
+    nlohmann::json csv = nullptr;
+    try {
+      const auto x = record::export_csv(out / "recording.mcap", out / "csv");
+      csv = {{"dir", "csv"}, {"files", x.files.size()}, {"rows", x.rows}};
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hil run: CSV export: %s\n", e.what());
+      csv = {{"error", e.what()}};
+    }
+    // Where the recording is and what it holds per topic and bus (counts, gaps, drops).
+    const auto r = read_json(out / "nodes" / "recorder.json");
+    nlohmann::json rec{{"file", "recording.mcap"}, {"csv", csv}};
+    if (r.is_object()) {
+      for (const char* k : {"topics", "can"}) {
+        if (r.contains(k)) rec[k] = r[k];
+      }
+    }
+    summary["recording"] = rec;
+  }
   summary["plots"] = make_plots(opts, out);
   if (!opts.baseline.empty()) {
     auto f = opts.baseline;

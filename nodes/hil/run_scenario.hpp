@@ -24,6 +24,12 @@ struct RunOptions {
   double timeout_s = 0.0;             ///< wall-clock limit; 0 = derived from the scenario
   bool progress = true;               ///< progress lines on stderr
   bool plots = true;                  ///< PNG plots into OUT/plots after the run
+  /// Record every DDS topic and CAN frame into OUT/recording.mcap (CSV export in OUT/csv), with
+  /// the criterion no_lost_samples.
+  bool record = true;
+  /// Serve the live dashboard (`hil monitor web`) at this ADDR:PORT while the run goes; empty:
+  /// none.
+  std::string dashboard;
   /// Another run's summary.json (or its out dir): the summary then carries, for every error
   /// metric (*error_deg*) and jet_impulse_Nms both runs have, the ratio baseline / this run.
   std::filesystem::path baseline;

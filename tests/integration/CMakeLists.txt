@@ -22,3 +22,26 @@ target_compile_definitions(test_monitor PRIVATE HIL_EXE="$<TARGET_FILE:hil>")
 add_dependencies(test_monitor hil)
 hil_set_warnings(test_monitor)
 gtest_discover_tests(test_monitor PROPERTIES LABELS integration TIMEOUT 300)
+
+# `hil monitor web`: the dashboard's server alone (unit), and its page in Debian's chromium
+# (tests/js/dashboard_check.mjs, playwright-core) against a running bench (browser). The browser
+# test fails, saying to run ./scripts/bootstrap.sh test, when chromium or tests/js/node_modules
+# is missing.
+find_program(HIL_NODE_EXE node)
+add_executable(test_dashboard test_dashboard.cpp)
+target_link_libraries(test_dashboard PRIVATE hil::test_support hil::launcher nlohmann_json::nlohmann_json)
+target_compile_definitions(test_dashboard PRIVATE HIL_EXE="$<TARGET_FILE:hil>" HIL_NODE_EXE="${HIL_NODE_EXE}")
+add_dependencies(test_dashboard hil)
+hil_set_warnings(test_dashboard)
+gtest_discover_tests(test_dashboard TEST_FILTER "DashboardUnit.*" PROPERTIES LABELS unit)
+gtest_discover_tests(test_dashboard TEST_FILTER "DashboardBrowser.*" PROPERTIES LABELS browser TIMEOUT 300)
+
+# The recorder: a whole run recorded without loss and read back (MCAP reference reader, CSV), a
+# recorder killed with SIGKILL, a recorder that falls behind.
+add_executable(test_recorder test_recorder.cpp)
+target_link_libraries(test_recorder PRIVATE hil::test_support hil::bus_dds hil::bus_can hil::record nlohmann_json::nlohmann_json)
+target_compile_definitions(test_recorder PRIVATE HIL_EXE="$<TARGET_FILE:hil>" RECORDER_EXE="$<TARGET_FILE:hil-recorder>"
+  CANBUS_EXE="$<TARGET_FILE:hil-canbus>")
+add_dependencies(test_recorder hil hil-recorder)
+hil_set_warnings(test_recorder)
+gtest_discover_tests(test_recorder PROPERTIES LABELS integration TIMEOUT 300)

@@ -1,0 +1,295 @@
+// The recorder (hil-recorder) on a real DDS domain and CAN bus: a whole `hil run` recorded
+// without loss and read back by the MCAP reference reader and the CSV export; a recorder
+// killed with SIGKILL; a recorder that falls behind counts what it lost.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "bus/can/channel.hpp"
+#include "bus/dds/topics.hpp"
+#include "nodes/recorder/mcap.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+
+using hil::test::TempDir;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Own domains, apart from the scenarios' (60..) and the other end-to-end tests' (100..).
+uint32_t domain_for(int offset) { return static_cast<uint32_t>(10 + (getpid() % 4) * 3 + offset); }
+
+json read_json(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  return json::parse(in);
+}
+
+// Rows of a CSV file, the header excluded.
+std::size_t csv_rows(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n > 0 ? n - 1 : 0;
+}
+
+// The MCAP reference reader (@mcap/core, tests/js) on `file`: its JSON summary.
+json reference_read(const TempDir& dir, const std::filesystem::path& file, bool truncated) {
+  const auto out = dir.path() / "reference.json";
+  const std::string cmd = "node " + std::string(HIL_SOURCE_DIR) + "/tests/js/mcap_check.mjs " +
+                          (truncated ? "--truncated " : "") + file.string() + " > " + out.string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  const std::string text = hil::test::read_text(out);
+  EXPECT_EQ(rc, 0) << text << "\n(the reference reader needs `npm ci --prefix tests/js`: ./scripts/bootstrap.sh test)";
+  try {
+    return json::parse(text);
+  } catch (const json::exception&) {
+    ADD_FAILURE() << "not JSON: " << text;
+    return json::object();
+  }
+}
+
+// A recorder started by the test itself, recording domain `domain`.
+hil::test::Proc start_recorder(const TempDir& dir, uint32_t domain, const std::string& flush_ms = "100") {
+  auto p = hil::test::spawn(RECORDER_EXE,
+                            {"--domain", std::to_string(domain), "--out", (dir.path() / "rec.mcap").string(),
+                             "--metrics", (dir.path() / "rec.json").string(), "--flush-ms", flush_ms},
+                            dir.path() / "recorder.txt");
+  const auto until = std::chrono::steady_clock::now() + 20s;
+  while (hil::test::read_text(dir.path() / "recorder.txt").find("recording to") == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(20ms);
+  }
+  return p;
+}
+
+}  // namespace
+
+// A whole lockstep run: every topic the nodes write and every CAN frame on the bus are in the
+// recording, nothing lost, and three readers agree on it: the summary's counts, the MCAP
+// reference reader and the CSV export.
+TEST(Recorder, ARunIsRecordedWholeAndReadsBackEverywhere) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  auto run = hil::test::spawn(HIL_EXE,
+                              {"run", std::string(HIL_SOURCE_DIR) + "/config/scenarios/two_wheel_damping.yaml", "--out",
+                               out.string(), "--domain", std::to_string(domain_for(0)), "--no-progress", "--no-plots"},
+                              dir.path() / "run.txt");
+  ASSERT_EQ(hil::test::wait_exit(run.pid, 240s), 0) << hil::test::read_text(dir.path() / "run.txt");
+  const json summary = read_json(out / "summary.json");
+  const json& m = summary["metrics"];
+  EXPECT_EQ(m["lost_samples"], 0) << summary["recording"].dump(2);
+  // The recorder joins before the nodes: only latest-value states written before it matched
+  // them can be missing from the start (a keep-last 1 history); streams and events cannot.
+  for (const auto& [topic, c] : summary["recording"]["topics"].items()) {
+    if (topic != "NodeHealth" && topic != "DeviceHealth" && topic != "TimingStats") {
+      EXPECT_EQ(c["before_join"], 0) << topic;
+    }
+  }
+  const uint64_t ticks = 2001;  // 200 s at 10 Hz, tick 0 included
+  const json& topics = summary["recording"]["topics"];
+  for (const char* t : {"SimClock", "TruthState", "GyroSample", "AttitudeSample", "WheelCommand"}) {
+    EXPECT_EQ(topics[t]["samples"], ticks) << t;
+  }
+  EXPECT_EQ(topics["WheelTelemetry"]["samples"], 2 * ticks);
+  EXPECT_EQ(topics["WheelEffect"]["samples"], 2 * ticks);
+  // Every frame the bus carried (the bus server counts them) is in the recording.
+  EXPECT_EQ(m["recorded_can_frames"], m["can_bus_frames"]);
+  EXPECT_GT(m["recorded_can_frames"].get<uint64_t>(), 4 * ticks);
+
+  const json ref = reference_read(dir, out / "recording.mcap", false);
+  ASSERT_TRUE(ref.contains("topics")) << ref.dump();
+  EXPECT_EQ(ref["topics"]["SimClock"]["count"], ticks);
+  EXPECT_EQ(ref["topics"]["WheelTelemetry"]["count"], 2 * ticks);
+  EXPECT_EQ(ref["topics"]["can/A"]["count"], m["recorded_can_frames"]);
+  EXPECT_EQ(ref["topics"]["WheelCommand"]["messageEncoding"], "json");
+  // The CSV export beside it, one file per channel, one row per message.
+  EXPECT_EQ(csv_rows(out / "csv" / "SimClock.csv"), ticks);
+  EXPECT_EQ(csv_rows(out / "csv" / "WheelTelemetry.csv"), 2 * ticks);
+  EXPECT_EQ(csv_rows(out / "csv" / "can_A.csv"), m["recorded_can_frames"].get<uint64_t>());
+  std::ifstream wc(out / "csv" / "WheelCommand.csv");
+  std::string header;
+  std::getline(wc, header);
+  EXPECT_EQ(header.rfind("log_time_ns,publish_time_ns,seq,t_ns,tick,", 0), 0u) << header;
+  EXPECT_NE(header.find("torque_Nm[0]"), std::string::npos) << header;
+
+  // `hil record info` says it was closed; the summary's criterion is there.
+  auto info = hil::test::spawn(HIL_EXE, {"record", "info", out.string()}, dir.path() / "info.txt");
+  ASSERT_EQ(hil::test::wait_exit(info.pid, 60s), 0);
+  EXPECT_NE(hil::test::read_text(dir.path() / "info.txt").find("closed: summary and footer present"), std::string::npos);
+  bool criterion = false;
+  for (const auto& c : summary["criteria"]) criterion |= c["name"] == "no_lost_samples" && c["passed"] == true;
+  EXPECT_TRUE(criterion) << summary["criteria"].dump(2);
+}
+
+// SIGKILL: no footer, no summary; every message up to the last flush reads back, in order.
+TEST(Recorder, KilledWithSigkillLeavesEverythingUpToItsLastFlush) {
+  TempDir dir;
+  const uint32_t domain = domain_for(1);
+  auto rec = start_recorder(dir, domain, "100");
+  hil::dds::Participant p(domain);
+  hil::dds::Writer<hil::msg::SimClock> w(p);
+  ASSERT_TRUE(w.wait_matched(1, 10s));
+  for (uint64_t k = 0; k < 100; ++k) {
+    ASSERT_TRUE(w.write(hil::msg::SimClock{static_cast<int64_t>(k) * 100'000'000, k, false}));
+    std::this_thread::sleep_for(2ms);
+  }
+  std::this_thread::sleep_for(1500ms);  // 15 flush periods: all 100 are on disk
+  kill(rec.pid, SIGKILL);
+  EXPECT_EQ(hil::test::wait_exit(rec.pid, 10s), 128 + SIGKILL);
+
+  const auto content = hil::record::read_mcap((dir.path() / "rec.mcap").string());
+  EXPECT_TRUE(content.truncated);
+  uint64_t next = 0;
+  for (const auto& msg : content.messages) {
+    const auto* ch = content.channel(msg.channel_id);
+    ASSERT_NE(ch, nullptr);
+    if (ch->topic != "SimClock") continue;
+    EXPECT_EQ(json::parse(msg.text())["tick"], next);
+    EXPECT_EQ(msg.sequence, next + 1);  // the writer's sequence number
+    ++next;
+  }
+  EXPECT_EQ(next, 100u);
+  const json ref = reference_read(dir, dir.path() / "rec.mcap", true);
+  EXPECT_EQ(ref["topics"]["SimClock"]["count"], 100);
+  auto exp = hil::test::spawn(HIL_EXE, {"record", "export", (dir.path() / "rec.mcap").string(), "--out",
+                                        (dir.path() / "csv").string()},
+                              dir.path() / "export.txt");
+  ASSERT_EQ(hil::test::wait_exit(exp.pid, 60s), 0) << hil::test::read_text(dir.path() / "export.txt");
+  EXPECT_NE(hil::test::read_text(dir.path() / "export.txt").find("cut short"), std::string::npos);
+  EXPECT_EQ(csv_rows(dir.path() / "csv" / "SimClock.csv"), 100u);
+}
+
+// A recorder that stops taking (SIGSTOP) while a writer and a CAN node go on. DDS: a keep-last
+// writer does not wait for a reader that stopped acknowledging; once its history cache is past
+// its limit the samples not acknowledged are dropped, and the gap in the writer's sequence
+// numbers counts them. CAN: the bus drops the frames the stopped recorder does not read, and
+// the channel counts them. Either way recorded + lost = sent.
+TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
+  TempDir dir;
+  const uint32_t domain = domain_for(2);
+  const std::string bus = "rec-test-" + std::to_string(getpid());
+  auto server = hil::test::spawn(CANBUS_EXE, {"--bus", bus}, dir.path() / "canbus.txt");
+  std::unique_ptr<hil::can::Channel> node;
+  for (int i = 0; i < 200 && !node; ++i) {
+    try {
+      node = hil::can::open_channel("sim:" + bus);
+    } catch (const std::exception&) {
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  ASSERT_TRUE(node) << hil::test::read_text(dir.path() / "canbus.txt");
+  auto rec = hil::test::spawn(RECORDER_EXE,
+                              {"--domain", std::to_string(domain), "--out", (dir.path() / "rec.mcap").string(),
+                               "--metrics", (dir.path() / "rec.json").string(), "--can", "sim:" + bus},
+                              dir.path() / "recorder.txt");
+  const auto until = std::chrono::steady_clock::now() + 20s;
+  while (hil::test::read_text(dir.path() / "recorder.txt").find("recording to") == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(20ms);
+  }
+  hil::dds::Participant p(domain);
+  hil::dds::Writer<hil::msg::TruthState> w(p);  // stream QoS: reliable, 100 ms max blocking
+  ASSERT_TRUE(w.wait_matched(1, 10s));
+  hil::msg::TruthState s{};
+  uint64_t attempts = 0;
+  auto write = [&] {
+    s.tick = attempts++;
+    return w.write(s);
+  };
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(write());
+  can_frame f{};
+  f.can_id = 0x181;
+  f.can_dlc = 8;
+  uint64_t sent = 0;
+  auto send = [&](int n) {
+    for (int k = 0; k < n; ++k) {
+      f.data[0] = static_cast<uint8_t>(sent);
+      if (node->send(f) == hil::can::Status::ok) ++sent;
+      std::this_thread::sleep_for(100us);
+    }
+  };
+  send(10);
+  std::this_thread::sleep_for(300ms);
+
+  kill(rec.pid, SIGSTOP);
+  send(3000);
+  while (attempts < 20000) (void)write();  // a failed write is a gap too
+  kill(rec.pid, SIGCONT);
+  std::this_thread::sleep_for(1s);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(write());
+  send(10);
+  std::this_thread::sleep_for(1s);
+  kill(rec.pid, SIGTERM);
+  ASSERT_EQ(hil::test::wait_exit(rec.pid, 30s), 0) << hil::test::read_text(dir.path() / "recorder.txt");
+  kill(server.pid, SIGTERM);
+  hil::test::wait_exit(server.pid, 10s);
+
+  const json r = read_json(dir.path() / "rec.json");
+  const json& t = r["topics"]["TruthState"];
+  EXPECT_GT(t["missing"].get<uint64_t>(), 0u) << t.dump();
+  EXPECT_EQ(t["samples"].get<uint64_t>() + t["missing"].get<uint64_t>(), attempts) << t.dump();
+  const json& c = r["can"]["can/A"];
+  EXPECT_GT(c["rx_dropped"].get<uint64_t>(), 0u) << c.dump();
+  EXPECT_EQ(c["frames"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>(), sent) << c.dump();
+  EXPECT_EQ(r["metrics"]["lost_samples"].get<uint64_t>(), t["missing"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>());
+}
+
+// Replay: the flight software alone, fed the recorded inputs of a lockstep run, writes the same
+// commands again, tick by tick; with another damping gain it does not, and the replay says where.
+TEST(Replay, TheFlightSoftwareOnARecordedRunCommandsTheSameAgain) {
+  TempDir dir;
+  const auto out = dir.path() / "run";
+  auto run = hil::test::spawn(HIL_EXE,
+                              {"run", std::string(HIL_SOURCE_DIR) + "/config/scenarios/two_wheel_damping.yaml", "--out",
+                               out.string(), "--domain", std::to_string(domain_for(0)), "--no-progress", "--no-plots"},
+                              dir.path() / "run.txt");
+  ASSERT_EQ(hil::test::wait_exit(run.pid, 240s), 0) << hil::test::read_text(dir.path() / "run.txt");
+
+  auto same = hil::test::spawn(HIL_EXE,
+                               {"replay", out.string(), "--node", "adcs", "--domain", std::to_string(domain_for(1)),
+                                "--out", (dir.path() / "same").string(), "--no-progress"},
+                               dir.path() / "same.txt");
+  ASSERT_EQ(hil::test::wait_exit(same.pid, 240s), 0) << hil::test::read_text(dir.path() / "same.txt");
+  const json r = read_json(dir.path() / "same" / "replay.json");
+  EXPECT_EQ(r["matched_all"], true) << r.dump(2);
+  EXPECT_EQ(r["outputs"], 2001) << r.dump(2);  // every WheelCommand of the run, tick 0 to 2000
+  EXPECT_EQ(r["outputs_matched"], 2001) << r.dump(2);
+  EXPECT_EQ(r["topics"]["WheelCommand"]["max_abs_diff"], 0.0) << r.dump(2);
+
+  // The same inputs, the law with a gain of 2.5 instead of 3: the commands differ from tick 0.
+  std::string text = hil::test::read_text(std::string(HIL_SOURCE_DIR) + "/config/scenarios/two_wheel_damping.yaml");
+  const auto gain = text.find("damping_gain_Nms_per_rad: [3.0, 3.0]");
+  ASSERT_NE(gain, std::string::npos);
+  text.replace(gain, std::string("damping_gain_Nms_per_rad: [3.0, 3.0]").size(), "damping_gain_Nms_per_rad: [2.5, 2.5]");
+  const auto sp = text.find("../spacecraft/");
+  ASSERT_NE(sp, std::string::npos);
+  text.replace(sp, std::string("../spacecraft/").size(), std::string(HIL_SOURCE_DIR) + "/config/spacecraft/");
+  const auto other = dir.path() / "other_gain.yaml";
+  std::ofstream(other) << text;
+  auto diff = hil::test::spawn(HIL_EXE,
+                               {"replay", out.string(), "--node", "adcs", "--domain", std::to_string(domain_for(1)),
+                                "--scenario", other.string(), "--out", (dir.path() / "diff").string(), "--no-progress"},
+                               dir.path() / "diff.txt");
+  ASSERT_EQ(hil::test::wait_exit(diff.pid, 240s), 1) << hil::test::read_text(dir.path() / "diff.txt");
+  const json d = read_json(dir.path() / "diff" / "replay.json");
+  EXPECT_EQ(d["matched_all"], false);
+  EXPECT_EQ(d["outputs_missing"], 0) << d.dump(2);  // it answered every tick, differently
+  EXPECT_GT(d["topics"]["WheelCommand"]["max_abs_diff"].get<double>(), 1e-4) << d.dump(2);
+  EXPECT_NE(hil::test::read_text(dir.path() / "diff.txt").find("DIFFERS"), std::string::npos);
+
+  // Bad input: a node that is not there, a run dir without a recording.
+  auto none = hil::test::spawn(HIL_EXE, {"replay", out.string(), "--node", "ghost"}, dir.path() / "none.txt");
+  EXPECT_EQ(hil::test::wait_exit(none.pid, 60s), 2);
+  EXPECT_NE(hil::test::read_text(dir.path() / "none.txt").find("no node 'ghost' in scenario two_wheel_damping"),
+            std::string::npos)
+      << hil::test::read_text(dir.path() / "none.txt");
+  auto norec = hil::test::spawn(HIL_EXE, {"replay", dir.path().string(), "--node", "adcs"}, dir.path() / "norec.txt");
+  EXPECT_EQ(hil::test::wait_exit(norec.pid, 60s), 2);
+}
