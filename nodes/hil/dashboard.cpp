@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 #include <httplib.h>
 #include <netdb.h>
-#include <signal.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -16,6 +15,7 @@
 
 #include "bus/dds/topics.hpp"
 #include "nodes/hil/dashboard_page.inc"  // generated at configure time from dashboard_page.html
+#include "nodes/hil/monitor.hpp"
 #include "nodes/hil/monitor_json.hpp"
 
 namespace hil::launcher {
@@ -32,16 +32,6 @@ constexpr double kRateAverage_s = 1.0;  // [s] time constant of the DDS traffic 
 constexpr std::size_t kWorkers = 16;
 constexpr int kMaxStreams = 12;
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
-void catch_interrupts() {
-  g_stop = false;
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -629,7 +619,7 @@ int monitor_web(const DashboardOptions& o, std::ostream& out, std::ostream& err)
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
     const auto t0 = Clock::now();
     auto next = t0 + period;
-    while (!g_stop && (o.duration_s <= 0.0 || seconds(Clock::now() - t0) < o.duration_s)) {
+    while (!interrupted() && (o.duration_s <= 0.0 || seconds(Clock::now() - t0) < o.duration_s)) {
       for (auto& f : feeds) f->drain(*state);
       const auto now = Clock::now();
       if (now >= next) {
@@ -641,7 +631,7 @@ int monitor_web(const DashboardOptions& o, std::ostream& out, std::ostream& err)
     }
     state->stop();
     server.stop();
-    if (g_stop) return 130;
+    if (interrupted()) return 130;
     if (state->samples() == 0) {
       err << fmt::format("hil monitor web: no sample of any testbed topic on domain {} in {:.1f} s\n", o.domain,
                          seconds(Clock::now() - t0));

@@ -32,14 +32,6 @@ using nlohmann::json;
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
-void catch_interrupts() {
-  g_stop = false;
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -221,6 +213,16 @@ void no_bench(const MonitorOptions& o, double waited, std::ostream& out) {
 }
 
 }  // namespace
+
+void catch_interrupts() {
+  g_stop = false;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+bool interrupted() noexcept { return g_stop.load(); }
 
 std::string monitor_topic_names() {
   std::string s;

@@ -26,6 +26,11 @@ struct MonitorOptions {
 
 /// Exit codes: 0, 1 (nothing seen: no bench on the domain, no sample of the topic), 2 (bad
 /// input: an unknown topic), 130 (interrupted, after printing what was seen).
+/// The monitor's commands stop on SIGINT/SIGTERM (exit 130): catch_interrupts() installs the
+/// handlers and clears the flag, interrupted() reads it.
+void catch_interrupts();
+[[nodiscard]] bool interrupted() noexcept;
+
 int monitor_topics(const MonitorOptions& o, std::ostream& out, std::ostream& err);
 int monitor_hz(const MonitorOptions& o, std::ostream& out, std::ostream& err);
 int monitor_echo(const MonitorOptions& o, std::ostream& out, std::ostream& err);

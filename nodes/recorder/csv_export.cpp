@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "nodes/recorder/hex.hpp"
 #include "nodes/recorder/mcap.hpp"
 
 namespace hil::record {
@@ -38,16 +39,6 @@ std::string field(const std::string& s) {
   }
   q.push_back('"');
   return q;
-}
-
-std::string hex(std::span<const std::byte> d) {
-  static const char* k = "0123456789ABCDEF";
-  std::string s;
-  for (std::byte b : d) {
-    s.push_back(k[std::to_integer<unsigned>(b) >> 4]);
-    s.push_back(k[std::to_integer<unsigned>(b) & 0xF]);
-  }
-  return s;
 }
 
 struct Sheet {
@@ -125,7 +116,7 @@ CsvExport export_csv(const std::filesystem::path& mcap, const std::filesystem::p
         if (auto it = s.index.find(k); it != s.index.end()) cells[it->second] = std::move(v);
       }
     } else {
-      cells[0] = hex(m.data);
+      cells[0] = hex(m.data.data(), m.data.size());
     }
     s.out << m.log_time_ns << ',' << m.publish_time_ns << ',' << m.sequence;
     for (const auto& c : cells) s.out << ',' << field(c);

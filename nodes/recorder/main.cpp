@@ -41,6 +41,7 @@
 #include "bus/dds/topics.hpp"
 #include "nodes/hil/monitor_json.hpp"
 #include "nodes/recorder/csv_export.hpp"
+#include "nodes/recorder/hex.hpp"
 #include "nodes/recorder/mcap.hpp"
 #include "nodes/recorder/schema.hpp"
 
@@ -212,17 +213,6 @@ struct CanTap {
   std::thread thread;
 };
 
-std::string hex(const uint8_t* d, std::size_t n) {
-  static const char* k = "0123456789ABCDEF";
-  std::string s;
-  s.reserve(2 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s.push_back(k[d[i] >> 4]);
-    s.push_back(k[d[i] & 0xF]);
-  }
-  return s;
-}
-
 void record_can(CanTap& tap, Recording& rec) {
   hil::can::RxFrame rx{};
   while (!g_stop.load()) {
@@ -240,7 +230,7 @@ void record_can(CanTap& tap, Recording& rec) {
                                {"rtr", (f.can_id & CAN_RTR_FLAG) != 0},
                                {"error", err},
                                {"dlc", f.can_dlc},
-                               {"data", hex(f.data, dlc)}};
+                               {"data", hil::record::hex(f.data, dlc)}};
       const uint64_t n = ++tap.frames;
       if (err) ++tap.error_frames;
       rec.write(tap.channel, static_cast<uint32_t>(n), static_cast<uint64_t>(rx.t_ns), j.dump());

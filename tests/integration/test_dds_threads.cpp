@@ -369,7 +369,9 @@ TEST(HilRunDdsThreads, RealtimeRunHasEveryNodesCycloneThreadsFifoWhileItGoes) {
   const json s = json::parse(in);
   EXPECT_TRUE(s["passed"].get<bool>()) << s.dump(2);
   for (const auto& n : s["nodes"]) {
-    if (n["name"] == "canbus") continue;  // the userspace CAN bus has no DDS participant
+    // The userspace CAN bus has no DDS participant; the recorder is no real-time node: it runs
+    // at normal priority, so as not to take the CPU from the loops it records.
+    if (n["name"] == "canbus" || n["name"] == "recorder") continue;
     EXPECT_EQ(n["counters"]["dds_threads_fifo"].get<double>(), 1) << n.dump();
     EXPECT_EQ(n["counters"]["dds_threads_priority"].get<double>(), 75) << n.dump();
   }

@@ -98,7 +98,7 @@ TEST(HilRun, ShortScenarioPassesThroughTheWholeStack) {
       EXPECT_EQ(n["counters"]["syncs"].get<double>(), 301) << n.dump();
     }
   }
-  EXPECT_EQ(s["nodes"].size(), 7u);  // six scenario nodes and the userspace CAN bus
+  EXPECT_EQ(s["nodes"].size(), 8u);  // six scenario nodes, the userspace CAN bus and the recorder
   // Each criterion row carries name, value, limit, passed.
   for (const auto& c : s["criteria"]) {
     for (const char* k : {"name", "value", "limit", "passed"}) EXPECT_TRUE(c.contains(k)) << c.dump();

@@ -77,7 +77,7 @@ TEST(HilMonitor, SeesARunningBench) {
   // 10 Hz control rate in real time at 1x: the measured rate is of that order (not a timing test).
   EXPECT_GT(std::stod(m[1]), 5.0) << topics.text;
   EXPECT_LT(std::stod(m[1]), 15.0) << topics.text;
-  EXPECT_TRUE(std::regex_search(topics.text, std::regex(R"(\n  WheelCommand +[0-9.]+ +adcs +can-gateway)"))) << topics.text;
+  EXPECT_TRUE(std::regex_search(topics.text, std::regex(R"(\n  WheelCommand +[0-9.]+ +adcs +(recorder, )?can-gateway)"))) << topics.text;
 
   const Result hz = run_hil(dir, "hz", {"monitor", "hz", "GyroSample", "--domain", domain, "--duration", "3"});
   ASSERT_EQ(hz.rc, 0) << hz.text;

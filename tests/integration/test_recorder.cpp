@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "bus/can/channel.hpp"
 #include "bus/dds/topics.hpp"
@@ -56,11 +57,11 @@ json reference_read(const TempDir& dir, const std::filesystem::path& file, bool 
 }
 
 // A recorder started by the test itself, recording domain `domain`.
-hil::test::Proc start_recorder(const TempDir& dir, uint32_t domain, const std::string& flush_ms = "100") {
-  auto p = hil::test::spawn(RECORDER_EXE,
-                            {"--domain", std::to_string(domain), "--out", (dir.path() / "rec.mcap").string(),
-                             "--metrics", (dir.path() / "rec.json").string(), "--flush-ms", flush_ms},
-                            dir.path() / "recorder.txt");
+hil::test::Proc start_recorder(const TempDir& dir, uint32_t domain, std::vector<std::string> more = {}) {
+  std::vector<std::string> args{"--domain", std::to_string(domain), "--out", (dir.path() / "rec.mcap").string(),
+                                "--metrics", (dir.path() / "rec.json").string()};
+  args.insert(args.end(), more.begin(), more.end());
+  auto p = hil::test::spawn(RECORDER_EXE, args, dir.path() / "recorder.txt");
   const auto until = std::chrono::steady_clock::now() + 20s;
   while (hil::test::read_text(dir.path() / "recorder.txt").find("recording to") == std::string::npos &&
          std::chrono::steady_clock::now() < until) {
@@ -132,7 +133,7 @@ TEST(Recorder, ARunIsRecordedWholeAndReadsBackEverywhere) {
 TEST(Recorder, KilledWithSigkillLeavesEverythingUpToItsLastFlush) {
   TempDir dir;
   const uint32_t domain = domain_for(1);
-  auto rec = start_recorder(dir, domain, "100");
+  auto rec = start_recorder(dir, domain, {"--flush-ms", "100"});
   hil::dds::Participant p(domain);
   hil::dds::Writer<hil::msg::SimClock> w(p);
   ASSERT_TRUE(w.wait_matched(1, 10s));
@@ -185,15 +186,7 @@ TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
     }
   }
   ASSERT_TRUE(node) << hil::test::read_text(dir.path() / "canbus.txt");
-  auto rec = hil::test::spawn(RECORDER_EXE,
-                              {"--domain", std::to_string(domain), "--out", (dir.path() / "rec.mcap").string(),
-                               "--metrics", (dir.path() / "rec.json").string(), "--can", "sim:" + bus},
-                              dir.path() / "recorder.txt");
-  const auto until = std::chrono::steady_clock::now() + 20s;
-  while (hil::test::read_text(dir.path() / "recorder.txt").find("recording to") == std::string::npos &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(20ms);
-  }
+  auto rec = start_recorder(dir, domain, {"--can", "sim:" + bus});
   hil::dds::Participant p(domain);
   hil::dds::Writer<hil::msg::TruthState> w(p);  // stream QoS: reliable, 100 ms max blocking
   ASSERT_TRUE(w.wait_matched(1, 10s));

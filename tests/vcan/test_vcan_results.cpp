@@ -55,7 +55,14 @@ const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "no
                                            "fault_detections_unexpected",
                                            // Detections while the stack goes down follow the
                                            // order the nodes stop in.
-                                           "fault_detections_at_shutdown"};
+                                           "fault_detections_at_shutdown",
+                                           // The recording holds the wall-clock traffic too
+                                           // (heartbeats, health and timing reports), and what
+                                           // a writer wrote before the recorder matched it
+                                           // depends on discovery's timing. lost_samples is
+                                           // compared: 0 on both buses.
+                                           "recorded_can_frames", "recorded_samples",
+                                           "samples_before_join", "states_superseded"};
 
 // Timing and resource figures (e2e_*, tick_*, stack_*) are wall-clock measurements too.
 bool not_physics(const std::string& key) {
