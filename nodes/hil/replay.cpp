@@ -302,10 +302,29 @@ int run_replay(const ReplayOptions& opts, std::ostream& out, std::ostream& err) 
     std::optional<uint64_t> first_mismatch;
   };
   std::map<std::string, PerTopic> per_topic;
+  std::vector<bool> sent(inputs.size(), false);
+  std::size_t published = 0;
+  auto publish = [&](std::size_t i) {
+    sent[i] = true;
+    ++published;
+    auto& f = feeds[inputs[i].topic];
+    if (!f || !f->write(inputs[i].data)) ++rejected;
+  };
   auto publish_next = [&] {
-    const Item& in = inputs[next_in++];
-    auto& f = feeds[in.topic];
-    if (!f || !f->write(in.data)) ++rejected;
+    if (!sent[next_in]) publish(next_in);
+    ++next_in;
+  };
+  // An input recorded after the output it caused (the recorder takes batches: a sample can
+  // come in the batch after a newer one) goes out ahead: the next one not sent yet of this
+  // tick or earlier, never one of a later tick, which would start that tick too soon.
+  auto publish_ahead = [&](uint64_t tick) {
+    for (std::size_t i = next_in; i < inputs.size() && i < next_in + 512; ++i) {
+      if (!sent[i] && inputs[i].data.value("tick", uint64_t{0}) <= tick) {
+        publish(i);
+        return true;
+      }
+    }
+    return false;
   };
   auto last_print = Clock::now();
   const bool tty = opts.progress;
@@ -314,7 +333,9 @@ int run_replay(const ReplayOptions& opts, std::ostream& out, std::ostream& err) 
     while (next_in < inputs_before[e]) publish_next();
     PerTopic& pt = per_topic[want.topic];
     const auto key = std::make_pair(want.topic, want.tick);
-    const auto give_up = Clock::now() + std::chrono::seconds(5);
+    // Longer than a lockstep node's own wait for a missing input (5 s, then it runs with what
+    // it has): an output that comes late but comes is compared, not counted missing.
+    const auto give_up = Clock::now() + std::chrono::seconds(8);
     auto nudge = Clock::now() + std::chrono::milliseconds(200);
     bool came = false;
     while (Clock::now() < give_up) {
@@ -327,11 +348,8 @@ int run_replay(const ReplayOptions& opts, std::ostream& out, std::ostream& err) 
         err << "hil replay: node " << opts.node << " " << st->describe() << " at output " << e << '\n';
         break;
       }
-      // An input recorded after the output it caused (the recorder got it late) goes out
-      // ahead; never one of a later tick, which would start that tick before this one is done.
-      if (Clock::now() > nudge && next_in < inputs.size() &&
-          inputs[next_in].data.value("tick", uint64_t{0}) <= want.tick) {
-        publish_next();
+      if (Clock::now() > nudge) {
+        (void)publish_ahead(want.tick);
         nudge = Clock::now() + std::chrono::milliseconds(200);
       }
     }
@@ -339,7 +357,7 @@ int run_replay(const ReplayOptions& opts, std::ostream& out, std::ostream& err) 
       ++missing;
       ++pt.missing;
       if (!pt.first_mismatch) pt.first_mismatch = want.tick;
-      if (missing == 1) err << "hil replay: " << want.topic << " of tick " << want.tick << " did not come within 5 s\n";
+      if (missing == 1) err << "hil replay: " << want.topic << " of tick " << want.tick << " did not come within 8 s\n";
       if (missing >= 20) {
         err << "hil replay: 20 outputs missing: giving up\n";
         break;
@@ -386,7 +404,7 @@ int run_replay(const ReplayOptions& opts, std::ostream& out, std::ostream& err) 
   out << fmt::format("replay of {}: {} ({} of {} outputs matched within {:g}; {} differ, {} missing)\n", opts.node,
                      ok ? "MATCHED" : "DIFFERS", matched, expected.size(), opts.tolerance, differing, missing);
   json doc{{"run", opts.run_dir.string()},   {"node", opts.node},      {"matched_all", ok},
-           {"tolerance", opts.tolerance},    {"inputs", inputs.size()}, {"inputs_published", next_in},
+           {"tolerance", opts.tolerance},    {"inputs", inputs.size()}, {"inputs_published", published},
            {"inputs_rejected", rejected},    {"outputs", expected.size()}, {"outputs_matched", matched},
            {"outputs_differing", differing}, {"outputs_missing", missing}, {"topics", topics}};
   std::ofstream(out_dir / "replay.json") << doc.dump(2) << '\n';

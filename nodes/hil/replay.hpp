@@ -8,9 +8,10 @@
 ///
 /// Pacing follows the recording: the inputs before the original node's output for tick k go
 /// out, then the replay waits for the replayed node's output for tick k (a lockstep node waits
-/// for its inputs, so it cannot run ahead). When the node does not answer within 0.2 s the next
-/// input goes out too, unless it belongs to a later tick (the recorder may have received an
-/// input a little after the output it caused); after 5 s the output is counted missing.
+/// for its inputs, so it cannot run ahead). When the node does not answer within 0.2 s, the
+/// next input not sent yet of that tick or an earlier one goes out ahead, one every 0.2 s (the
+/// recorder takes in batches, so an input can be recorded a little after the output it caused);
+/// after 8 s (longer than a node's own 5 s wait for a missing input) the output is missing.
 ///
 /// Lockstep recordings only (in real time a node's outputs depend on when inputs come). Nodes:
 /// adcs (WheelCommand, ThrusterCommand, GimbalCommand compared) and sensors (GyroSample,
