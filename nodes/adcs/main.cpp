@@ -308,7 +308,7 @@ int run(node::NodeContext& ctx) {
   const double period_s = static_cast<double>(ctx.scenario.time.control_period_ns) * 1e-9;
   speed_tick.fill(-1);
   std::optional<msg::GyroSample> pending;
-  uint64_t commands = 0, invalid = 0, waits_timed_out = 0;
+  uint64_t commands = 0, invalid = 0, waits_timed_out = 0, history_skipped = 0;
   uint64_t served_tick = 0;  // the newest tick served
   bool rate_lost = false;    // the gyro stream missed its deadline: actuators at rest
   uint64_t actuators_rested = 0;
@@ -347,6 +347,18 @@ int run(node::NodeContext& ctx) {
     }
   };
 
+  bool settling = lockstep && std::getenv("HIL_RESTART") != nullptr;
+  int64_t last_gyro_ns = 0;
+  auto take_clock = [&] {
+    msg::SimClock c{};
+    while (sim_clock.take(c)) {
+      clock_now = c;
+      if (!monitor_from_known) {  // restarted: judge the sensor streams from the first live ticks on
+        monitor_from_tick = c.tick + kRestartSettleTicks;
+        monitor_from_known = true;
+      }
+    }
+  };
   auto drain = [&] {
     msg::AttitudeSample a{};
     while (attitude.take(a)) {
@@ -449,6 +461,15 @@ int run(node::NodeContext& ctx) {
     msg::GyroSample g{};
     while (gyro.take(g)) {
       gyro_hop.add(gyro.last_hop_ns());
+      if (settling) {
+        // Restarted in lockstep: the sensors' writer hands this reader the history its dead
+        // predecessor left unacknowledged (up to the stream depth), piece by piece; only the
+        // newest sample is the plant's tick. Served once the stream has been quiet a while.
+        if (pending) ++history_skipped;
+        pending = g;
+        wait_since = last_gyro_ns = node::monotonic_ns();
+        continue;
+      }
       if (pending && lockstep) {
         spdlog::error("gyro sample of tick {} arrived before tick {} was served", g.tick, pending->tick);
         ctx.health->count_error();
@@ -571,20 +592,19 @@ int run(node::NodeContext& ctx) {
   while (!node::stop_requested()) {
     (void)ws.wait(std::chrono::milliseconds(lockstep ? 50 : 100));
     drain();
-    {
-      msg::SimClock c{};
-      while (sim_clock.take(c)) {
-        clock_now = c;
-        if (!monitor_from_known) {  // restarted: judge the sensor streams from the first live ticks on
-          monitor_from_tick = c.tick + kRestartSettleTicks;
-          monitor_from_known = true;
-        }
-      }
-    }
+    take_clock();
     // The run's last tick served: the streams stop one by one as the stack goes down.
     if (served_tick + 1 >= sc_ticks) stream_watch.stop();
     stream_watch.poll(node::monotonic_ns(), on_stream_change);
     if (!pending) continue;
+    if (settling) {
+      // Lockstep waits for this node, so nothing new comes once the history is in.
+      constexpr int64_t kHistoryQuietNs = 200'000'000;
+      if (node::monotonic_ns() - last_gyro_ns < kHistoryQuietNs) continue;
+      settling = false;
+      spdlog::info("rejoining the run at tick {} ({} older samples of the sensors' history skipped)", pending->tick,
+                   history_skipped);
+    }
     const uint64_t k = pending->tick;
     served_tick = k;
     if (lockstep && !ready(k)) {
@@ -684,6 +704,7 @@ int run(node::NodeContext& ctx) {
   if (e2e.count() > 0) node::write_latency(ctx.metrics, "e2e_command_to_telemetry", e2e);
   ctx.metrics.counter("invalid_gyro_samples", static_cast<double>(invalid));
   ctx.metrics.counter("incomplete_ticks", static_cast<double>(waits_timed_out));
+  ctx.metrics.metric("history_samples_skipped", static_cast<double>(history_skipped));
   for (const auto& [key, value] : sensor_monitor.counters()) ctx.metrics.counter(key, value);
   return 0;
 }

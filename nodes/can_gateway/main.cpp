@@ -703,7 +703,7 @@ int run(node::NodeContext& ctx) {
   msg::ThrusterCommand tc{};
   msg::GimbalCommand gc{};
   bool have_wc = false, have_tc = false, have_gc = false;
-  uint64_t dropped_commands = 0;
+  uint64_t dropped_commands = 0, stale_commands = 0;
   // The scenario's device faults, injected by SDO at their tick before its SYNC goes out (so a
   // lockstep run injects at the same tick every time), cleared at until_tick.
   // Live ones (`hil fault inject`, FaultCommand) are appended as they come.
@@ -946,6 +946,20 @@ int run(node::NodeContext& ctx) {
     if (have_gimbals && gc.tick < newest) in_step = have_gc = false;
     if (!in_step) {
       ++dropped_commands;
+      return;
+    }
+    // A tick at or before the last one sent is history, not a command: a restarted flight
+    // software is served its sensors' unacknowledged history first (the writers keep it for the
+    // dead reader until its lease runs out) and may command those past ticks. A SYNC for one
+    // would step every device a tick the plant has left (seen: rw_x 9 ticks ahead, its answers
+    // counted for the wrong SYNCs).
+    if (any_sync && newest <= last_tick) {
+      ++stale_commands;
+      node::heap::Pause pause;
+      if (stale_commands <= 10) {
+        spdlog::warn("command for tick {} dropped: tick {} went out already", newest, last_tick.load());
+      }
+      have_wc = have_tc = have_gc = false;
       return;
     }
     {
@@ -1232,6 +1246,7 @@ int run(node::NodeContext& ctx) {
   ctx.metrics.counter("dds_commands_in", static_cast<double>(samples_in));
   ctx.metrics.counter("dds_telemetry_out", static_cast<double>(samples_out));
   ctx.metrics.counter("dropped_commands", static_cast<double>(dropped_commands));
+  ctx.metrics.metric("stale_commands_dropped", static_cast<double>(stale_commands));
   ctx.metrics.counter("faults_injected", static_cast<double>(faults_injected));
   ctx.metrics.metric("latches_shut", static_cast<double>(latches_shut));
   ctx.metrics.counter("fault_writes_failed", static_cast<double>(fault_writes_failed));

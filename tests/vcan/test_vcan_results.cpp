@@ -62,7 +62,11 @@ const std::set<std::string> kNotPhysics = {"wall_time_s", "realtime_factor", "no
                                            // depends on discovery's timing. lost_samples is
                                            // compared: 0 on both buses.
                                            "recorded_can_frames", "recorded_samples",
-                                           "samples_before_join", "states_superseded"};
+                                           "samples_before_join", "states_superseded",
+                                           // How much of its sensors' history a restarted
+                                           // flight software is handed depends on what the
+                                           // dead reader had acknowledged.
+                                           "history_samples_skipped"};
 
 // Timing and resource figures (e2e_*, tick_*, stack_*) are wall-clock measurements too.
 bool not_physics(const std::string& key) {

@@ -45,6 +45,9 @@ criteria:
   - {name: detected_within_1s, metric: fault_detection_latency_max_s, op: "<=", limit: 1.0}
   - {name: both_restarted, metric: node_restarts, op: ">=", limit: 2}
   - {name: no_unexplained_alarm, metric: fault_detections_unexpected, op: "<=", limit: 0}
+  # The restarted flight software is handed its sensors' unacknowledged history first; it
+  # commands only the tick the plant waits at, never a tick already sent (the gateway drops those).
+  - {name: no_stale_commands, metric: stale_commands_dropped, op: "<=", limit: 0}
   - {name: momentum_conserved, metric: momentum_drift_rel, op: "<=", limit: 1.0e-6}
   - {name: wheels_take_up_body_loss, metric: momentum_transfer_error_rel, op: "<=", limit: 1.0e-6}
   - {name: rate_reduced, metric: rate_reduction, op: ">=", limit: 1.5}
