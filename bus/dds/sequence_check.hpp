@@ -43,7 +43,7 @@ class SequenceCheck {
       return;
     }
     // Everything before the first sample is the writer's history before we joined, not a gap.
-    writers_[used_++] = {writer, seq, ~uint64_t{0}};
+    writers_[used_++] = {writer, seq, ~uint64_t{0}, 0};
     if (seq > 1) before_first_ += seq - 1;
   }
 
@@ -61,12 +61,18 @@ class SequenceCheck {
   [[nodiscard]] uint64_t untracked() const noexcept { return untracked_; }
   /// Writers seen so far (at most kWriters).
   [[nodiscard]] std::size_t writers() const noexcept { return used_; }
+  /// The i-th writer seen (i < writers()): its publication handle and the samples missing of it.
+  [[nodiscard]] uint64_t writer(std::size_t i) const noexcept { return writers_[i].writer; }
+  [[nodiscard]] uint64_t missing_of(std::size_t i) const noexcept {
+    return writers_[i].confirmed + static_cast<uint64_t>(64 - std::popcount(writers_[i].seen));
+  }
 
  private:
   struct Entry {
     uint64_t writer = 0;
     uint32_t last = 0;   // newest seq seen
     uint64_t seen = 0;   // bit i: seq last - 1 - i seen (or before the first: not ours to miss)
+    uint64_t confirmed = 0;  // this writer's share of confirmed_
   };
 
   void advance(Entry& e, uint32_t seq) noexcept {
@@ -77,7 +83,10 @@ class SequenceCheck {
     if (seq < e.last) {
       const uint32_t back = e.last - 1 - seq;
       if (back >= kWindow) {  // counted missing already; it came after all
-        if (confirmed_ > 0) --confirmed_;
+        if (e.confirmed > 0) {
+          --e.confirmed;
+          --confirmed_;
+        }
         ++out_of_order_;
         return;
       }
@@ -93,11 +102,15 @@ class SequenceCheck {
     const uint32_t d = seq - e.last;  // >= 1; the old newest becomes bit d - 1
     if (d > kWindow) {
       // The whole window leaves, and the gap beyond it is missing for good.
-      confirmed_ += static_cast<uint64_t>(64 - std::popcount(e.seen)) + (d - 1 - kWindow);
+      const uint64_t gone = static_cast<uint64_t>(64 - std::popcount(e.seen)) + (d - 1 - kWindow);
+      confirmed_ += gone;
+      e.confirmed += gone;
       e.seen = 0;
     } else {
       const uint64_t leaving = d == 64 ? e.seen : e.seen >> (64 - d);
-      confirmed_ += d - static_cast<uint64_t>(std::popcount(leaving));
+      const uint64_t gone = d - static_cast<uint64_t>(std::popcount(leaving));
+      confirmed_ += gone;
+      e.confirmed += gone;
       e.seen = (d == 64 ? 0 : e.seen << d) | (uint64_t{1} << (d - 1));
     }
     e.last = seq;

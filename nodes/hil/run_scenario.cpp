@@ -99,6 +99,28 @@ nlohmann::json read_json(const std::filesystem::path& f) {
   }
 }
 
+// Where a recording lost samples, from the recorder's counters: "TruthState 2 (sensors 2),
+// can/A 1 dropped", so a failed no_lost_samples names the topic and the writer.
+std::string lost_samples_where(const nlohmann::json& r) {
+  if (!r.is_object()) return "see logs/recorder.log";
+  std::string w;
+  auto add = [&](const std::string& part) { w += (w.empty() ? "" : ", ") + part; };
+  for (const auto& [topic, c] : r.value("topics", nlohmann::json::object()).items()) {
+    if (c.value("latest_value", false)) continue;  // superseded states are not lost
+    const uint64_t n = c.value("missing", uint64_t{0}) + c.value("dds_lost", uint64_t{0});
+    if (n == 0) continue;
+    std::string by;
+    for (const auto& [writer, k] : c.value("missing_by_writer", nlohmann::json::object()).items()) {
+      by += (by.empty() ? "" : ", ") + writer + " " + k.dump();
+    }
+    add(topic + " " + std::to_string(n) + (by.empty() ? "" : " (" + by + ")"));
+  }
+  for (const auto& [bus, c] : r.value("can", nlohmann::json::object()).items()) {
+    if (const uint64_t n = c.value("rx_dropped", uint64_t{0}); n > 0) add(bus + " " + std::to_string(n) + " dropped");
+  }
+  return w.empty() ? "see logs/recorder.log" : w;
+}
+
 // True when the text file contains `what` (line by line: log lines are short).
 bool file_contains(const std::filesystem::path& file, const std::string& what) {
   std::ifstream in(file);
@@ -1054,6 +1076,7 @@ int run_scenario(const RunOptions& opts) {
                      {"limit", 0}, {"passed", recording_ok}};
     if (have) c["value"] = lost;
     else c["reason"] = "the recorder reported no lost_samples (see logs/recorder.log)";
+    if (have && lost > 0.0) c["where"] = lost_samples_where(read_json(out / "nodes" / "recorder.json"));
     criteria.push_back(c);
   }
   const bool passed = failure.empty() && completed && criteria_ok && bad_exits == 0 && recording_ok;
@@ -1131,6 +1154,7 @@ int run_scenario(const RunOptions& opts) {
     std::printf("  [%s] %-28s %14s %s %s\n", c["passed"].get<bool>() ? "pass" : "FAIL",
                 c["name"].get<std::string>().c_str(), value.c_str(),
                 c["op"].get<std::string>().c_str(), c["limit"].dump().c_str());
+    if (c.contains("where")) std::printf("         lost: %s\n", c["where"].get<std::string>().c_str());
   }
   if (summary.contains("baseline")) {
     for (const auto& [k, v] : summary["baseline"]["ratio_baseline_over_this"].items()) {

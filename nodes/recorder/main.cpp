@@ -1,5 +1,5 @@
 // hil-recorder --domain D --out FILE.mcap [--can SPEC]... [--csv DIR] [--metrics FILE]
-//              [--flush-ms MS] [--log-level LEVEL]
+//              [--flush-ms MS] [--receive-nice N] [--log-level LEVEL]
 // Records a run: every spacecraft-bus topic on DDS domain D and every frame of each CAN bus
 // given (error frames included), into one MCAP file in the order they were received. Each DDS
 // sample is a JSON message (monitor_json.hpp's field names) on a channel named after its topic,
@@ -27,6 +27,9 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <cerrno>
+#include <unistd.h>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -192,11 +195,24 @@ struct TypedTap final : Tap {
   uint64_t taken() const override { return reader.taken(); }
   nlohmann::ordered_json counters() const override {
     const auto& s = reader.sequence();
-    return {{"samples", reader.taken()},         {"writers", s.writers()},
-            {"latest_value", latest_value()},
-            {"missing", s.missing()},            {"dds_lost", reader.lost()},
-            {"before_join", s.before_first()},   {"out_of_order", s.out_of_order()},
-            {"duplicates", s.duplicates()},      {"untracked", s.untracked()}};
+    nlohmann::ordered_json j{{"samples", reader.taken()},         {"writers", s.writers()},
+                             {"latest_value", latest_value()},
+                             {"missing", s.missing()},            {"dds_lost", reader.lost()},
+                             {"before_join", s.before_first()},   {"out_of_order", s.out_of_order()},
+                             {"duplicates", s.duplicates()},      {"untracked", s.untracked()}};
+    // Whose samples are missing: the writing node's name (its publication handle while
+    // discovery does not tell), so a gap points at a writer, not only at a topic.
+    if (s.missing() > 0) {
+      nlohmann::ordered_json by = nlohmann::ordered_json::object();
+      for (std::size_t i = 0; i < s.writers(); ++i) {
+        if (const uint64_t n = s.missing_of(i); n > 0) {
+          const std::string& w = writers.name(reader.handle(), s.writer(i));
+          by[w.empty() ? fmt::format("writer {:#x}", s.writer(i)) : w] = n;
+        }
+      }
+      j["missing_by_writer"] = by;
+    }
+    return j;
   }
   hil::dds::Reader<Msg> reader;
   WriterNames& writers;
@@ -268,6 +284,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 10000))
       ->default_val(200);
   app.add_option("--name", name, "DDS participant name")->default_val("recorder");
+  int receive_nice = -10;
+  app.add_option("--receive-nice", receive_nice,
+                 "nice of the receiving threads (Cyclone DDS's, the CAN buses'), ahead of the nodes: a keep-last "
+                 "writer overwrites what the recorder has not acknowledged; the thread writing the file keeps "
+                 "the process's own; 0 = unchanged")
+      ->check(CLI::Range(-20, 19))
+      ->default_val(-10);
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   CLI11_PARSE(app, argc, argv);
@@ -287,6 +310,20 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<CanTap>> can_taps;
   std::unique_ptr<hil::dds::WaitSet> ws;
   std::unique_ptr<hil::dds::GuardCondition> wake;
+  // The receiving threads are created below (Cyclone's with the domain, then the CAN threads)
+  // and inherit the creating thread's nice; this thread gets its own back afterwards.
+  errno = 0;
+  const int own_nice = getpriority(PRIO_PROCESS, 0);
+  const bool nice_known = errno == 0;
+  int effective_nice = nice_known ? own_nice : 0;
+  if (receive_nice != 0 && nice_known) {
+    if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), receive_nice) == 0) {
+      effective_nice = receive_nice;
+    } else {
+      spdlog::warn("receiving threads keep nice {}: setpriority({}): {} (needs CAP_SYS_NICE)", own_nice, receive_nice,
+                   std::strerror(errno));
+    }
+  }
   try {
     rec = std::make_unique<Recording>(out_path);
     participant = std::make_unique<hil::dds::Participant>(domain, hil::dds::ParticipantOptions{.name = name});
@@ -310,6 +347,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   for (auto& t : can_taps) t->thread = std::thread(record_can, std::ref(*t), std::ref(*rec));
+  if (effective_nice != own_nice && nice_known) (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), own_nice);
   // Active once every reader exists: a clock master told to (--wait-for recorder) starts tick 0
   // only then, so the recording holds the run from its first sample.
   std::unique_ptr<hil::dds::Writer<hil::msg::NodeHealth>> health;
@@ -387,6 +425,12 @@ int main(int argc, char** argv) {
     HIL_DDS_TOPICS(HIL_RECORDER_COUNTERS)
 #undef HIL_RECORDER_COUNTERS
   }
+  for (const auto& [topic, c] : topics.items()) {
+    if (c["missing"].get<uint64_t>() == 0 && c["dds_lost"].get<uint64_t>() == 0) continue;
+    spdlog::warn("{}: {} samples missing{}, {} lost in DDS{}", topic, c["missing"].get<uint64_t>(),
+                 c["latest_value"].get<bool>() ? " (latest-value: superseded)" : "", c["dds_lost"].get<uint64_t>(),
+                 c.contains("missing_by_writer") ? ", by writer " + c["missing_by_writer"].dump() : std::string());
+  }
   nlohmann::ordered_json buses = nlohmann::ordered_json::object();
   for (auto& t : can_taps) {
     const auto cs = t->ch->stats();
@@ -411,6 +455,7 @@ int main(int argc, char** argv) {
           {"recorded_can_frames", frames},
           {"samples_before_join", before_join},
           {"states_superseded", superseded}}},
+        {"receive_nice", effective_nice},
         {"recording", {{"file", out_path}, {"messages", rec->messages()}}},
         {"topics", topics},
         {"can", buses},

@@ -24,8 +24,12 @@ using namespace std::chrono_literals;
 
 namespace {
 
-// Own domains, apart from the scenarios' (60..) and the other end-to-end tests' (100..).
-uint32_t domain_for(int offset) { return static_cast<uint32_t>(10 + (getpid() % 4) * 3 + offset); }
+// Own domains, apart from the scenarios' (60..), the DDS unit tests' (20..219) and the other
+// end-to-end tests' (100..): ctest runs every test in a process of its own, concurrently with
+// the others, so each test has offsets no other test here uses (a recorder sees every writer
+// on its domain: a replay beside it on the same domain would be recorded too). The pid picks
+// a block of 6 (offsets 0..4), apart from a second ctest run at the same time.
+uint32_t domain_for(int offset) { return static_cast<uint32_t>(1 + (getpid() % 3) * 6 + offset); }
 
 json read_json(const std::filesystem::path& f) {
   std::ifstream in(f);
@@ -137,6 +141,9 @@ TEST(Recorder, KilledWithSigkillLeavesEverythingUpToItsLastFlush) {
   hil::dds::Participant p(domain);
   hil::dds::Writer<hil::msg::SimClock> w(p);
   ASSERT_TRUE(w.wait_matched(1, 10s));
+  // The writer has matched the recorder's reader; the reader matches the writer on its own
+  // discovery, a moment later. A sample written in between reaches it late, as history.
+  std::this_thread::sleep_for(500ms);
   for (uint64_t k = 0; k < 100; ++k) {
     ASSERT_TRUE(w.write(hil::msg::SimClock{static_cast<int64_t>(k) * 100'000'000, k, false}));
     std::this_thread::sleep_for(2ms);
@@ -228,6 +235,10 @@ TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
   const json& t = r["topics"]["TruthState"];
   EXPECT_GT(t["missing"].get<uint64_t>(), 0u) << t.dump();
   EXPECT_EQ(t["samples"].get<uint64_t>() + t["missing"].get<uint64_t>(), attempts) << t.dump();
+  // The gap is the one writer's, named by its node (the test's participant has no name).
+  ASSERT_TRUE(t.contains("missing_by_writer")) << t.dump();
+  ASSERT_EQ(t["missing_by_writer"].size(), 1u) << t.dump();
+  EXPECT_EQ(t["missing_by_writer"].begin().value(), t["missing"]) << t.dump();
   const json& c = r["can"]["can/A"];
   EXPECT_GT(c["rx_dropped"].get<uint64_t>(), 0u) << c.dump();
   EXPECT_EQ(c["frames"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>(), sent) << c.dump();
@@ -241,12 +252,12 @@ TEST(Replay, TheFlightSoftwareOnARecordedRunCommandsTheSameAgain) {
   const auto out = dir.path() / "run";
   auto run = hil::test::spawn(HIL_EXE,
                               {"run", std::string(HIL_SOURCE_DIR) + "/config/scenarios/two_wheel_damping.yaml", "--out",
-                               out.string(), "--domain", std::to_string(domain_for(0)), "--no-progress", "--no-plots"},
+                               out.string(), "--domain", std::to_string(domain_for(3)), "--no-progress", "--no-plots"},
                               dir.path() / "run.txt");
   ASSERT_EQ(hil::test::wait_exit(run.pid, 240s), 0) << hil::test::read_text(dir.path() / "run.txt");
 
   auto same = hil::test::spawn(HIL_EXE,
-                               {"replay", out.string(), "--node", "adcs", "--domain", std::to_string(domain_for(1)),
+                               {"replay", out.string(), "--node", "adcs", "--domain", std::to_string(domain_for(4)),
                                 "--out", (dir.path() / "same").string(), "--no-progress"},
                                dir.path() / "same.txt");
   ASSERT_EQ(hil::test::wait_exit(same.pid, 240s), 0) << hil::test::read_text(dir.path() / "same.txt");
@@ -267,7 +278,7 @@ TEST(Replay, TheFlightSoftwareOnARecordedRunCommandsTheSameAgain) {
   const auto other = dir.path() / "other_gain.yaml";
   std::ofstream(other) << text;
   auto diff = hil::test::spawn(HIL_EXE,
-                               {"replay", out.string(), "--node", "adcs", "--domain", std::to_string(domain_for(1)),
+                               {"replay", out.string(), "--node", "adcs", "--domain", std::to_string(domain_for(4)),
                                 "--scenario", other.string(), "--out", (dir.path() / "diff").string(), "--no-progress"},
                                dir.path() / "diff.txt");
   ASSERT_EQ(hil::test::wait_exit(diff.pid, 240s), 1) << hil::test::read_text(dir.path() / "diff.txt");

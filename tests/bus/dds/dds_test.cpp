@@ -827,6 +827,11 @@ TEST(DdsSequence, CheckCountsGapsLateJoinsReordersAndOverflow) {
   EXPECT_EQ(s.out_of_order(), 1u);
   EXPECT_EQ(s.duplicates(), 1u);
   EXPECT_EQ(s.writers(), 2u);
+  // Per writer: which one the missing sample is of.
+  EXPECT_EQ(s.writer(0), 7u);
+  EXPECT_EQ(s.missing_of(0), 1u);
+  EXPECT_EQ(s.writer(1), 9u);
+  EXPECT_EQ(s.missing_of(1), 0u);
   SequenceCheck full;
   for (uint64_t w = 1; w <= SequenceCheck::kWriters + 3; ++w) full.on_sample(w, 1);
   EXPECT_EQ(full.writers(), SequenceCheck::kWriters);
@@ -848,6 +853,12 @@ TEST(DdsSequence, GapsInAndBeyondTheWindow) {
   EXPECT_EQ(s.missing(), 197u);
   s.on_sample(1, 5);     // long after: counted missing before, not now
   EXPECT_EQ(s.missing(), 196u);
+  s.on_sample(2, 1);     // another writer, 3 missing of it, apart from the first's 196
+  s.on_sample(2, 5);
+  s.on_sample(2, 100);   // 2..4 left the window unfilled, 6..99 beyond it
+  EXPECT_EQ(s.missing_of(0), 196u);
+  EXPECT_EQ(s.missing_of(1), 3u + 94u);
+  EXPECT_EQ(s.missing(), 196u + 97u);
   EXPECT_EQ(s.duplicates(), 0u);
   // Two instances of one writer taken in instance order: every sample arrives, out of order.
   SequenceCheck keyed;
