@@ -7,6 +7,8 @@ add_library(hil_bus_can STATIC
   fault_channel.hpp
   frame.cpp
   frame.hpp
+  metered_channel.cpp
+  metered_channel.hpp
   redundant_channel.cpp
   redundant_channel.hpp
   sim_bus.cpp

@@ -82,6 +82,7 @@ RxResult HeartbeatConsumer::on_frame(const can_frame& f, int64_t now_ns,
   const NmtState previous = e->state;
   const bool was_seen = e->seen;
   e->seen = true;
+  e->heard_ns = now_ns;
   if (hb->state == NmtState::initialising) {
     // Boot-up: the node entered pre-operational; wait for its first heartbeat to monitor it.
     e->state = NmtState::pre_operational;
@@ -136,6 +137,12 @@ std::optional<NmtState> HeartbeatConsumer::state(uint8_t node_id) const noexcept
 bool HeartbeatConsumer::timed_out(uint8_t node_id) const noexcept {
   const Entry* e = entry(node_id);
   return e != nullptr && e->timed_out;
+}
+
+std::optional<int64_t> HeartbeatConsumer::last_heard_ns(uint8_t node_id) const noexcept {
+  const Entry* e = entry(node_id);
+  if (e == nullptr || !e->seen) return std::nullopt;
+  return e->heard_ns;
 }
 
 }  // namespace hil::canopen

@@ -102,6 +102,9 @@ class HeartbeatConsumer {
   [[nodiscard]] std::optional<NmtState> state(uint8_t node_id) const noexcept;
   /// True while `node_id` is in a reported, not yet resumed timeout.
   [[nodiscard]] bool timed_out(uint8_t node_id) const noexcept;
+  /// [ns] when the last boot-up or heartbeat of `node_id` came (the caller's clock, as given to
+  /// on_frame(); unlike the deadline, not moved by the stall guard); nullopt: none yet.
+  [[nodiscard]] std::optional<int64_t> last_heard_ns(uint8_t node_id) const noexcept;
   [[nodiscard]] std::size_t size() const noexcept { return n_; }
   [[nodiscard]] uint64_t timeouts() const noexcept { return timeouts_; }
 
@@ -113,7 +116,8 @@ class HeartbeatConsumer {
     bool monitoring = false;  // a heartbeat received since the last boot-up
     bool timed_out = false;
     NmtState state = NmtState::initialising;
-    int64_t last_ns = 0;
+    int64_t last_ns = 0;   // the deadline's base (moved by the stall guard)
+    int64_t heard_ns = 0;  // the last frame's time
   };
   [[nodiscard]] Entry* entry(uint8_t node_id) noexcept;
   [[nodiscard]] const Entry* entry(uint8_t node_id) const noexcept;

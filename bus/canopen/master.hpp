@@ -93,6 +93,10 @@ class Master {
   [[nodiscard]] bool slave_timed_out(uint8_t node_id) const noexcept {
     return consumer_.timed_out(node_id);
   }
+  /// [ns] when the slave's last boot-up or heartbeat came; nullopt: none yet.
+  [[nodiscard]] std::optional<int64_t> slave_last_heard_ns(uint8_t node_id) const noexcept {
+    return consumer_.last_heard_ns(node_id);
+  }
 
   [[nodiscard]] FrameQueue& tx() noexcept { return tx_; }
   [[nodiscard]] FixedQueue<MasterEvent>& events() noexcept { return events_; }

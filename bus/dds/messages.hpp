@@ -177,6 +177,9 @@ struct GimbalTelemetry {
 /// CANopen NMT state of a device as its heartbeat last said.
 enum class DeviceNmtState : uint8_t { unknown = 0, booting = 1, pre_operational = 2, operational = 3, stopped = 4 };
 
+/// DeviceHealth::heartbeat_age_ms before the first heartbeat.
+inline constexpr uint32_t kNoHeartbeatYet = 0xFFFFFFFFu;
+
 /// One CAN device behind the gateway (keyed by device name), transient-local.
 struct DeviceHealth {
   std::array<char, kNameLen> device{};  ///< key: device name, NUL-terminated
@@ -192,7 +195,23 @@ struct DeviceHealth {
   uint8_t error_register = 0;
   uint32_t emcy_count = 0;
   std::array<char, kTextLen> message{};
+  uint32_t heartbeat_age_ms = kNoHeartbeatYet;  ///< [ms] wall time since its last heartbeat
+  int16_t wheel = -1;                           ///< the model's wheel it drives; -1: not a wheel
   bool operator==(const DeviceHealth&) const = default;
+};
+
+/// Traffic of one CAN bus as the gateway sees it (keyed by bus letter), about once a second.
+inline constexpr std::size_t kBusLen = 16;
+struct BusStats {
+  std::array<char, kBusLen> bus{};       ///< key: "A" nominal, "B" redundant
+  std::array<char, kNameLen> channel{};  ///< e.g. "socketcan:vcan0"
+  int64_t t_ns = 0;                      ///< [ns] sim time of the report
+  double load_pct = 0.0;                 ///< [%] wire time over the last report interval
+  double peak_pct = 0.0;                 ///< [%] highest 100 ms window so far
+  uint64_t frames = 0;
+  uint64_t error_frames = 0;
+  bool selected = false;  ///< the bus the gateway talks on
+  bool operator==(const BusStats&) const = default;
 };
 
 /// What a TimingStats figure measures.

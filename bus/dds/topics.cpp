@@ -13,6 +13,7 @@ namespace {
 
 static_assert(sizeof(hil_msgs_NodeHealth::node) == msg::kNameLen);
 static_assert(sizeof(hil_msgs_NodeHealth::message) == msg::kTextLen);
+static_assert(sizeof(hil_msgs_BusStats::bus) == msg::kBusLen);
 static_assert(sizeof(hil_msgs_WheelCommand::torque_Nm) / sizeof(double) == msg::kMaxWheels);
 static_assert(sizeof(hil_msgs_TruthState::wheel_speed_rad_s) / sizeof(double) == msg::kMaxWheels);
 static_assert(sizeof(hil_msgs_TruthState::joint_angle_rad) / sizeof(double) == msg::kMaxJoints);
@@ -285,6 +286,8 @@ void to_wire(const msg::DeviceHealth& m, hil_msgs_DeviceHealth& w) {
   w.error_register = m.error_register;
   w.emcy_count = m.emcy_count;
   copy_text(m.message.data(), m.message.size(), w.message, sizeof w.message);
+  w.heartbeat_age_ms = m.heartbeat_age_ms;
+  w.wheel = m.wheel;
 }
 void from_wire(const hil_msgs_DeviceHealth& w, msg::DeviceHealth& m) {
   copy_text(w.device, sizeof w.device, m.device.data(), m.device.size());
@@ -301,6 +304,29 @@ void from_wire(const hil_msgs_DeviceHealth& w, msg::DeviceHealth& m) {
   m.error_register = w.error_register;
   m.emcy_count = w.emcy_count;
   copy_text(w.message, sizeof w.message, m.message.data(), m.message.size());
+  m.heartbeat_age_ms = w.heartbeat_age_ms;
+  m.wheel = w.wheel;
+}
+
+void to_wire(const msg::BusStats& m, hil_msgs_BusStats& w) {
+  copy_text(m.bus.data(), m.bus.size(), w.bus, sizeof w.bus);
+  copy_text(m.channel.data(), m.channel.size(), w.channel, sizeof w.channel);
+  w.t_ns = m.t_ns;
+  w.load_pct = m.load_pct;
+  w.peak_pct = m.peak_pct;
+  w.frames = m.frames;
+  w.error_frames = m.error_frames;
+  w.selected = m.selected;
+}
+void from_wire(const hil_msgs_BusStats& w, msg::BusStats& m) {
+  copy_text(w.bus, sizeof w.bus, m.bus.data(), m.bus.size());
+  copy_text(w.channel, sizeof w.channel, m.channel.data(), m.channel.size());
+  m.t_ns = w.t_ns;
+  m.load_pct = w.load_pct;
+  m.peak_pct = w.peak_pct;
+  m.frames = w.frames;
+  m.error_frames = w.error_frames;
+  m.selected = w.selected;
 }
 
 void to_wire(const msg::TimingStats& m, hil_msgs_TimingStats& w) {

@@ -27,6 +27,7 @@
 /// | GimbalEffect   | msg::GimbalEffect   | joint | stream()        |
 /// | GimbalTelemetry| msg::GimbalTelemetry| joint | stream()        |
 /// | DeviceHealth   | msg::DeviceHealth   | device| state()         |
+/// | BusStats       | msg::BusStats       | bus   | state()         |
 /// | TimingStats    | msg::TimingStats    | node, path | state()    |
 /// | FaultEvent     | msg::FaultEvent     | -     | event()         |
 /// | FaultCommand   | msg::FaultCommand   | -     | event()         |
@@ -58,6 +59,7 @@ namespace hil::dds {
   X(GimbalEffect, stream)                 \
   X(GimbalTelemetry, stream)              \
   X(DeviceHealth, state)                  \
+  X(BusStats, state)                      \
   X(TimingStats, state)                   \
   X(FaultEvent, event)                    \
   X(FaultCommand, event)                  \

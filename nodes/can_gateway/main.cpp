@@ -18,6 +18,7 @@
 
 #include "bus/can/channel.hpp"
 #include "bus/can/fault_channel.hpp"
+#include "bus/can/metered_channel.hpp"
 #include "bus/can/redundant_channel.hpp"
 #include "bus/canopen/sync.hpp"
 #include "nodes/can_gateway/answer_lateness.hpp"
@@ -110,10 +111,17 @@ int run(node::NodeContext& ctx) {
   // the gateway's traffic, whatever the backend (fault_channel.hpp).
   // With a redundant bus both buses sit under it (bus 0 the nominal, bus 1 the redundant), and
   // the gateway talks on the selected one (bus switching below).
+  // Each bus metered right on its channel (BusStats: its load as the gateway sees it).
   can::RedundantChannel* pair = nullptr;
-  std::unique_ptr<can::Channel> wire = can::open_channel(ctx.opts.can);
+  std::vector<can::MeteredChannel*> meters;
+  auto metered = [&](const std::string& spec) {
+    auto m = std::make_unique<can::MeteredChannel>(can::open_channel(spec));
+    meters.push_back(m.get());
+    return m;
+  };
+  std::unique_ptr<can::Channel> wire = metered(ctx.opts.can);
   if (!ctx.opts.can_redundant.empty()) {
-    auto p = std::make_unique<can::RedundantChannel>(std::move(wire), can::open_channel(ctx.opts.can_redundant));
+    auto p = std::make_unique<can::RedundantChannel>(std::move(wire), metered(ctx.opts.can_redundant));
     pair = p.get();
     wire = std::move(p);
   }
@@ -173,6 +181,7 @@ int run(node::NodeContext& ctx) {
   dds::Writer<msg::ThrusterEffect> thruster_effect(*ctx.participant);
   dds::Writer<msg::GimbalEffect> gimbal_effect(*ctx.participant);
   dds::Writer<msg::DeviceHealth> device_health(*ctx.participant);
+  dds::Writer<msg::BusStats> bus_stats(*ctx.participant);
   dds::WaitSet ws(*ctx.participant);
   ws.attach(commands);
   ws.attach(thruster_commands);
@@ -408,6 +417,7 @@ int run(node::NodeContext& ctx) {
     auto& h = state[i].health;
     msg::set_text(h.device, devices[i].name());
     h.node_id = devices[i].node_id;
+    h.wheel = devices[i].kind == DeviceKind::reaction_wheel ? static_cast<int16_t>(devices[i].wheel_index) : int16_t{-1};
   }
   auto index_of = [&](uint8_t node_id) -> int {
     for (std::size_t i = 0; i < devices.size(); ++i) {
@@ -573,6 +583,9 @@ int run(node::NodeContext& ctx) {
       }
     }
   };
+  constexpr int64_t kHealthRefreshNs = 500'000'000, kBusStatsNs = 1'000'000'000;
+  int64_t next_health_refresh_ns = 0, next_bus_stats_ns = 0, bus_snap_ns = 0;
+  std::vector<can::MeteredChannel::Snapshot> bus_snaps(meters.size());
   auto publish_health = [&] {
     if (pair) {
       const int64_t now = node::monotonic_ns();
@@ -590,11 +603,41 @@ int run(node::NodeContext& ctx) {
         }
       }
     }
-    for (auto& s : state) {
-      if (!s.dirty) continue;
+    // Twice a second every device again, with its heartbeat's age (a state topic otherwise
+    // changes only with an event: a reader could not tell a quiet device from a stale report).
+    const int64_t now = node::monotonic_ns();
+    const bool refresh = now >= next_health_refresh_ns;
+    if (refresh) next_health_refresh_ns = now + kHealthRefreshNs;
+    for (std::size_t i = 0; i < state.size(); ++i) {
+      auto& s = state[i];
+      if (!s.dirty && !refresh) continue;
+      const auto heard = link.last_heard_ns(devices[i].node_id);
+      s.health.heartbeat_age_ms =
+          heard ? static_cast<uint32_t>(std::clamp<int64_t>((now - *heard) / 1'000'000, 0, msg::kNoHeartbeatYet - 1))
+                : msg::kNoHeartbeatYet;
       s.health.t_ns = last_t_ns;
       if (!device_health.write(s.health)) ctx.health->count_error();
       s.dirty = false;
+    }
+    // Once a second each bus's traffic (as this gateway sees it: what it sends and receives).
+    if (now >= next_bus_stats_ns) {
+      const bool first = next_bus_stats_ns == 0;
+      next_bus_stats_ns = now + kBusStatsNs;
+      for (std::size_t b = 0; b < meters.size(); ++b) {
+        const auto snap = meters[b]->snapshot();
+        msg::BusStats st{};
+        st.bus[0] = bus_letter(static_cast<uint8_t>(b));
+        msg::set_text(st.channel, meters[b]->name());
+        st.t_ns = last_t_ns;
+        st.load_pct = first ? 0.0 : 100.0 * can::MeteredChannel::load_between(bus_snaps[b], snap, now - bus_snap_ns);
+        st.peak_pct = 100.0 * snap.peak_window_load;
+        st.frames = snap.frames;
+        st.error_frames = snap.error_frames;
+        st.selected = pair == nullptr || pair->selected() == b;
+        bus_snaps[b] = snap;
+        if (!bus_stats.write(st)) ctx.health->count_error();
+      }
+      bus_snap_ns = now;
     }
   };
   auto fail = [&](const std::string& why) {

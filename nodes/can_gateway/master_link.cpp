@@ -51,6 +51,11 @@ bool MasterLink::pop_event(canopen::MasterEvent& out) {
   return master_.events().pop(out);
 }
 
+std::optional<int64_t> MasterLink::last_heard_ns(uint8_t node_id) {
+  std::lock_guard lock(mutex_);
+  return master_.slave_last_heard_ns(node_id);
+}
+
 std::optional<canopen::NmtState> MasterLink::state(uint8_t node_id) {
   std::lock_guard lock(mutex_);
   return master_.slave_state(node_id);

@@ -38,6 +38,8 @@ class MasterLink {
   bool pop_event(canopen::MasterEvent& out);
   /// Thread-safe: a slave's last known NMT state.
   [[nodiscard]] std::optional<canopen::NmtState> state(uint8_t node_id);
+  /// Thread-safe: when a slave's last boot-up or heartbeat came [ns, feed()'s clock].
+  [[nodiscard]] std::optional<int64_t> last_heard_ns(uint8_t node_id);
 
   /// Blocking SDO upload / download (expedited or segmented, as the size needs).
   SdoReply upload(uint8_t node_id, uint16_t index, uint8_t sub, int timeout_ms);

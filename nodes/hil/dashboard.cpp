@@ -117,6 +117,7 @@ void DashboardState::set(const std::string& name, const char* group, const std::
     it->second.peak = peak;
   }
   auto& s = it->second;
+  if (s.label != label) s.label = label;  // a wheel's device name, known once its health came
   s.v = v;
   s.t_s = static_cast<double>(t_ns) * 1e-9;
   s.tick = tick;
@@ -173,7 +174,7 @@ void DashboardState::on(const msg::TruthState& m) {
   set("rate.norm", "rate", "|omega_BN_B|", "deg/s", std::sqrt(n2) * kRadToDeg, m.t_ns, m.tick);
   set("momentum.H_N", "", "|H_N|", "N m s", std::hypot(m.H_N[0], m.H_N[1], m.H_N[2]), m.t_ns, m.tick);
   for (std::size_t i = 0; i < std::min<std::size_t>(m.wheel_count, msg::kMaxWheels); ++i) {
-    set(fmt::format("truth_wheel_speed.{}", i), "", fmt::format("wheel {} rotor (truth)", i), "rad/s",
+    set(fmt::format("truth_wheel_speed.{}", i), "", wheel_label(i) + " rotor (truth)", "rad/s",
         m.wheel_speed_rad_s[i], m.t_ns, m.tick);
   }
 }
@@ -207,7 +208,7 @@ void DashboardState::on(const msg::WheelCommand& m) {
   std::lock_guard lk(mu_);
   count("WheelCommand");
   for (std::size_t i = 0; i < std::min<std::size_t>(m.count, msg::kMaxWheels); ++i) {
-    set(fmt::format("wheel_cmd.{}", i), "wheel_torque", fmt::format("wheel {} command", i), "N m", m.torque_Nm[i],
+    set(fmt::format("wheel_cmd.{}", i), "wheel_torque", wheel_label(i) + " command", "N m", m.torque_Nm[i],
         m.t_ns, m.tick);
   }
 }
@@ -215,16 +216,16 @@ void DashboardState::on(const msg::WheelCommand& m) {
 void DashboardState::on(const msg::WheelTelemetry& m) {
   std::lock_guard lk(mu_);
   count("WheelTelemetry");
-  set(fmt::format("wheel_speed.{}", m.wheel), "wheel_speed", fmt::format("wheel {}", m.wheel), "rad/s", m.speed_rad_s,
+  set(fmt::format("wheel_speed.{}", m.wheel), "wheel_speed", wheel_label(m.wheel), "rad/s", m.speed_rad_s,
       m.t_ns, m.tick);
-  set(fmt::format("wheel_torque.{}", m.wheel), "wheel_torque", fmt::format("wheel {} telemetry", m.wheel), "N m",
+  set(fmt::format("wheel_torque.{}", m.wheel), "wheel_torque", wheel_label(m.wheel) + " telemetry", "N m",
       m.torque_Nm, m.t_ns, m.tick);
 }
 
 void DashboardState::on(const msg::WheelEffect& m) {
   std::lock_guard lk(mu_);
   count("WheelEffect");
-  set(fmt::format("wheel_effect.{}", m.wheel), "", fmt::format("wheel {} applied", m.wheel), "N m", m.torque_Nm,
+  set(fmt::format("wheel_effect.{}", m.wheel), "", wheel_label(m.wheel) + " applied", "N m", m.torque_Nm,
       m.t_ns, m.tick);
 }
 
@@ -282,6 +283,25 @@ void DashboardState::on(const msg::DeviceHealth& m) {
   std::lock_guard lk(mu_);
   count("DeviceHealth");
   devices_[std::string(msg::get_text(m.device))] = {json(m), Clock::now()};
+  if (m.wheel >= 0) wheel_names_[m.wheel] = std::string(msg::get_text(m.device));
+}
+
+// "rw_x" once its device's health named it, "wheel 0" before.
+std::string DashboardState::wheel_label(std::size_t i) const {
+  const auto it = wheel_names_.find(static_cast<int>(i));
+  return it != wheel_names_.end() ? it->second : fmt::format("wheel {}", i);
+}
+
+void DashboardState::on(const msg::BusStats& m) {
+  std::lock_guard lk(mu_);
+  count("BusStats");
+  const std::string bus(msg::get_text(m.bus));
+  set("bus_load." + bus, "bus", fmt::format("bus {} ({}){}", bus, msg::get_text(m.channel), m.selected ? "" : ", standby"),
+      "%", m.load_pct, m.t_ns, 0);
+  set("bus_peak." + bus, "", fmt::format("bus {} peak 100 ms window", bus), "%", m.peak_pct, m.t_ns, 0);
+  set("bus_frames." + bus, "", fmt::format("bus {} frames", bus), "", static_cast<double>(m.frames), m.t_ns, 0);
+  set("bus_error_frames." + bus, "", fmt::format("bus {} error frames", bus), "", static_cast<double>(m.error_frames),
+      m.t_ns, 0);
 }
 
 void DashboardState::on(const msg::TimingStats& m) {

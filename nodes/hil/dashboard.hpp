@@ -97,6 +97,7 @@ class DashboardState {
   void on(const msg::GimbalEffect& m);
   void on(const msg::GimbalTelemetry& m);
   void on(const msg::DeviceHealth& m);
+  void on(const msg::BusStats& m);
   void on(const msg::TimingStats& m);
   void on(const msg::FaultEvent& m);
   void on(const msg::FaultCommand& m);
@@ -165,6 +166,8 @@ class DashboardState {
     Clock::time_point at;
   };
   std::map<std::string, Seen> nodes_, devices_, timing_;
+  std::map<int, std::string> wheel_names_;  // model wheel index -> its device (DeviceHealth.wheel)
+  std::string wheel_label(std::size_t i) const;
   std::deque<nlohmann::json> faults_;  // the last kMaxFaults
   uint64_t fault_count_ = 0;
 };

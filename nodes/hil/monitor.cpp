@@ -387,6 +387,8 @@ int monitor_health(const MonitorOptions& o, std::ostream& out, std::ostream& err
     dds::Reader<msg::DeviceHealth> devices(p);
     dds::Reader<msg::TimingStats> timing(p);
     dds::Reader<msg::FaultEvent> faults(p);
+    dds::Reader<msg::BusStats> buses(p);
+    std::map<std::string, msg::BusStats> bus_seen;
     struct Seen {
       msg::NodeHealth h{};
       Clock::time_point at{};
@@ -415,16 +417,27 @@ int monitor_health(const MonitorOptions& o, std::ostream& out, std::ostream& err
         }
       }
       if (!device_seen.empty()) {
-        out << fmt::format("  {:<16} {:>5} {:<15} {:<9} {:>8} {:>6} {:>6} {:>6}  {}\n", "device", "node", "NMT",
-                           "heartbeat", "timeouts", "EMCY", "count", "age", "message");
+        // hb age: since the device's last heartbeat (the gateway's figure plus the report's
+        // own age); age: since the report (the gateway repeats it twice a second).
+        out << fmt::format("  {:<16} {:>5} {:<15} {:<9} {:>7} {:>8} {:>6} {:>6} {:>6}  {}\n", "device", "node", "NMT",
+                           "heartbeat", "hb age", "timeouts", "EMCY", "count", "age", "message");
         for (auto& [n, d] : device_seen) {
           const auto& h = d.first;
-          out << fmt::format("  {:<16} {:>5} {:<15} {:<9} {:>8} {:>6} {:>6} {:>5.1f}s  {}\n", n,
+          const double report_age = std::chrono::duration<double>(now - d.second).count();
+          const std::string hb_age = h.heartbeat_age_ms == msg::kNoHeartbeatYet
+                                         ? std::string("-")
+                                         : fmt::format("{:.1f}s", h.heartbeat_age_ms * 1e-3 + report_age);
+          out << fmt::format("  {:<16} {:>5} {:<15} {:<9} {:>7} {:>8} {:>6} {:>6} {:>5.1f}s  {}\n", n,
                              fmt::format("0x{:02x}", h.node_id), json(h.nmt_state).get<std::string>(),
-                             h.heartbeat_ok ? "ok" : "LOST", h.heartbeat_timeouts,
+                             h.heartbeat_ok ? "ok" : "LOST", hb_age, h.heartbeat_timeouts,
                              h.last_emcy_code ? fmt::format("{:04x}", h.last_emcy_code) : std::string("-"), h.emcy_count,
-                             std::chrono::duration<double>(now - d.second).count(), msg::get_text(h.message));
+                             report_age, msg::get_text(h.message));
         }
+      }
+      for (const auto& [b, st] : bus_seen) {
+        out << fmt::format("  bus {} ({}{}): load {:.1f} %, peak {:.1f} % (100 ms), {} frames, {} error frames\n", b,
+                           msg::get_text(st.channel), st.selected ? "" : ", standby", st.load_pct, st.peak_pct,
+                           st.frames, st.error_frames);
       }
       const std::size_t from = events.size() > 8 ? events.size() - 8 : 0;
       if (!events.empty()) out << "  last fault events:\n";
@@ -448,6 +461,8 @@ int monitor_health(const MonitorOptions& o, std::ostream& out, std::ostream& err
       while (timing.take(t)) misses[std::string(msg::get_text(t.node))][std::string(msg::get_text(t.path))] = t.deadline_misses;
       msg::FaultEvent e{};
       while (faults.take(e)) events.push_back(e);
+      msg::BusStats b{};
+      while (buses.take(b)) bus_seen[std::string(msg::get_text(b.bus))] = b;
       if (!o.once && std::chrono::duration<double>(Clock::now() - last_print).count() >= 1.0) {
         print();
         last_print = Clock::now();

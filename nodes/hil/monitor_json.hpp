@@ -61,7 +61,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(WheelEffect, wheel, t_ns, tick, torque_Nm)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(GimbalTelemetry, joint, t_ns, tick, angle_rad, rate_rad_s, torque_Nm, status)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DeviceHealth, device, t_ns, node_id, nmt_state, heartbeat_ok, identity_ok,
                                    redundant_bus_ok, heartbeat_timeouts, last_timeout_latency_ns, last_emcy_code,
-                                   error_register, emcy_count, message)
+                                   error_register, emcy_count, message, heartbeat_age_ms, wheel)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BusStats, bus, channel, t_ns, load_pct, peak_pct, frames, error_frames, selected)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TimingStats, node, path, t_ns, kind, count, p50_us, p99_us, p999_us, max_us,
                                    deadline_misses, overruns)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(FaultEvent, t_ns, tick, what, node, fault, target, kind, message)

@@ -453,7 +453,13 @@ TEST(DashboardBrowser, ShowsTheRunningBenchAsItsTelemetrySays) {
     }
     for (const char* n : {"dynamics", "sensors", "adcs", "can-gateway", "rw-x", "rw-y"}) EXPECT_TRUE(nodes.count(n)) << n;
     ASSERT_EQ(rd["devices"].size(), 2u);
-    for (const auto& d : rd["devices"]) EXPECT_EQ(d["nmt"], "operational") << d.dump();
+    for (const auto& d : rd["devices"]) {
+      EXPECT_EQ(d["nmt"], "operational") << d.dump();
+      // The heartbeat's age, fresh: 100 ms heartbeats, reported twice a second.
+      const std::string age = d["heartbeat_age"];
+      ASSERT_NE(age, "-") << d.dump();
+      EXPECT_LT(std::stod(age), 2.0) << d.dump();
+    }
     EXPECT_GT(rd["timing_rows"].get<int>(), 0);
     EXPECT_GT(rd["latest_rows"].get<int>(), 10);
     for (const char* plot : {"wheel_speed", "rate", "attitude", "timing"}) EXPECT_GT(rd["ink"][plot].get<int>(), 0) << plot;
@@ -471,6 +477,12 @@ TEST(DashboardBrowser, ShowsTheRunningBenchAsItsTelemetrySays) {
     EXPECT_NE(b["wheels"][i]["speed"], a["wheels"][i]["speed"]) << "wheel " << i;
   }
   EXPECT_NE(b["rate_x"], a["rate_x"]);
+  // By the second read: each wheel by its device's name (DeviceHealth says which wheel a device
+  // drives), and the bus load (BusStats, once a second) plotted.
+  std::set<std::string> names;
+  for (const auto& w : b["wheels"]) names.insert(w["name"].get<std::string>());
+  EXPECT_EQ(names, (std::set<std::string>{"rw_x", "rw_y"})) << b.dump();
+  EXPECT_GT(b["ink"]["bus"].get<int>(), 0) << b.dump();
   // Two browsers at once, both live.
   EXPECT_GE(r["snapshot_streams"].get<int>(), 2) << r.dump();
   EXPECT_EQ(r["second_page"]["wheels"].size(), 2u);

@@ -88,7 +88,15 @@ TEST(HilMonitor, SeesARunningBench) {
   const Result health = run_hil(dir, "health", {"monitor", "health", "--domain", domain, "--once", "--wait", "2"});
   ASSERT_EQ(health.rc, 0) << health.text;
   EXPECT_TRUE(std::regex_search(health.text, std::regex(R"(\n  adcs +active )"))) << health.text;
-  EXPECT_TRUE(std::regex_search(health.text, std::regex(R"(\n  rw_x +0x11 operational +ok )"))) << health.text;
+  // The heartbeat's age: fresh (100 ms heartbeats, reported twice a second), not "-".
+  ASSERT_TRUE(std::regex_search(health.text, m, std::regex(R"(\n  rw_x +0x11 operational +ok +([0-9.]+)s )")))
+      << health.text;
+  EXPECT_LT(std::stod(m[1]), 2.0) << health.text;
+  // The bus's load as the gateway sees it: traffic, far from full.
+  ASSERT_TRUE(std::regex_search(health.text, m, std::regex(R"(\n  bus A \([a-z]+:[^)]+\): load ([0-9.]+) %)")))
+      << health.text;
+  EXPECT_GT(std::stod(m[1]), 0.0) << health.text;
+  EXPECT_LT(std::stod(m[1]), 50.0) << health.text;
 
   ASSERT_EQ(hil::test::wait_exit(bench.pid, std::chrono::seconds(120)), 0) << hil::test::read_text(dir.path() / "run.txt");
   // The run's page: verdict and criteria, made from its summary.

@@ -36,6 +36,7 @@ function readPage() {
   };
   const wheels = [...document.querySelectorAll("#wheels tr[data-wheel]")].map((tr) => ({
     wheel: Number(tr.dataset.wheel),
+    name: tr.querySelector('[data-field="name"]').textContent,
     tick: tr.querySelector('[data-field="tick"]').textContent,
     speed: tr.querySelector('[data-field="speed"]').textContent,
   }));
@@ -46,6 +47,7 @@ function readPage() {
   const devices = [...document.querySelectorAll("#devices tr[data-device]")].map((tr) => ({
     device: tr.dataset.device,
     nmt: tr.querySelector('[data-field="nmt"]').textContent,
+    heartbeat_age: tr.querySelector('[data-field="heartbeat_age"]').textContent,
   }));
   // Ink: pixels drawn on a plot's canvas (0 for an empty one).
   const ink = (id) => {
@@ -72,7 +74,7 @@ function readPage() {
     streams: text("#streams"),
     conn: text("#conn"),
     ink: { wheel_speed: ink("canvas-wheel_speed"), rate: ink("canvas-rate"), attitude: ink("canvas-attitude"),
-           timing: ink("timing-canvas") },
+           timing: ink("timing-canvas"), bus: ink("canvas-bus") },
   };
 }
 

@@ -101,6 +101,25 @@ TEST(HeartbeatConsumer, StallGuardIgnoresTheSpanTheConsumerDidNotWatch) {
   EXPECT_EQ(c.stalls(), 1u);
 }
 
+// The heartbeat's age comes from when it was heard, whatever the stall guard did to the deadline.
+TEST(HeartbeatConsumer, LastHeardIsWhenTheLastFrameCame) {
+  HeartbeatConsumer c(4);
+  HeartbeatEventQueue ev(16);
+  c.add(0x11, 500);
+  c.set_stall_guard(100 * kMs);
+  EXPECT_FALSE(c.last_heard_ns(0x11).has_value());  // nothing heard yet
+  EXPECT_FALSE(c.last_heard_ns(0x22).has_value());  // not tracked
+  EXPECT_EQ(c.on_frame(F(0x711, {0x00}), 900 * kMs, ev), RxResult::handled);  // boot-up
+  EXPECT_EQ(c.last_heard_ns(0x11), 900 * kMs);
+  EXPECT_EQ(c.on_frame(F(0x711, {0x05}), 1000 * kMs, ev), RxResult::handled);
+  c.on_tick(1005 * kMs, ev);
+  c.on_tick(1640 * kMs, ev);  // a stall: the deadline moves, the time heard does not
+  EXPECT_EQ(c.stalls(), 1u);
+  EXPECT_EQ(c.last_heard_ns(0x11), 1000 * kMs);
+  EXPECT_EQ(c.on_frame(F(0x711, {0x05}), 1700 * kMs, ev), RxResult::handled);
+  EXPECT_EQ(c.last_heard_ns(0x11), 1700 * kMs);
+}
+
 TEST(HeartbeatConsumer, BootUpAndStateChanges) {
   HeartbeatConsumer c(4);
   HeartbeatEventQueue ev(16);
