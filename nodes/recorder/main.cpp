@@ -284,13 +284,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 10000))
       ->default_val(200);
   app.add_option("--name", name, "DDS participant name")->default_val("recorder");
-  int receive_nice = -10;
+  int receive_nice = 0;
   app.add_option("--receive-nice", receive_nice,
-                 "nice of the receiving threads (Cyclone DDS's, the CAN buses'), ahead of the nodes: a keep-last "
-                 "writer overwrites what the recorder has not acknowledged; the thread writing the file keeps "
-                 "the process's own; 0 = unchanged")
+                 "nice of the receiving threads (Cyclone DDS's, the CAN buses'), e.g. -10 to put them ahead of the "
+                 "nodes on a machine short of CPU (a keep-last writer overwrites what the recorder has not "
+                 "acknowledged); may cost the nodes' real-time timing; the thread writing the file keeps the "
+                 "process's own; 0 = unchanged")
       ->check(CLI::Range(-20, 19))
-      ->default_val(-10);
+      ->default_val(0);
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   CLI11_PARSE(app, argc, argv);
