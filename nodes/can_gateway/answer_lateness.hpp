@@ -7,7 +7,10 @@
 // its own. On a slow machine the devices answer one after another (the vcan tier's emulated VM:
 // one device 25 ms behind the fastest at p50, 75 ms at p99), so each device's own usual
 // behind is learnt (an average and a spread, from its first sets and every set not late, a set
-// it answers first counting 0 behind), and a set is late when it is more than max(late_ns, 6 spreads) behind beyond that. A device that
+// it answers first counting 0 behind), and a set is late when it is more than max(late_ns, 6 spreads,
+// the caller's pace threshold) behind beyond that. In lockstep the gateway gives twice its
+// usual tick period as the pace threshold: on the emulated VM (ticks of 65 ms at p50 with five
+// devices, 226 ms at p99) one device ran 92.6 ms behind three sets in a row, unfaulted. A device that
 // answers a SYNC first, or has no peer, is judged by the absolute rule the caller gives (a
 // floor, or twice the slowest recent tick period). That rule alone hid a steady delay after one
 // set: the delayed answers made the ticks slower, and the slower ticks raised the threshold.
@@ -40,8 +43,10 @@ class LatenessJudge {
   };
 
   /// Device `i`'s set answering SYNC `n` completed `hop_ns` after it; `absolute_late_ns` judges it
-  /// when no other device has answered SYNC `n` yet.
-  Verdict on_answer(std::size_t i, uint64_t n, int64_t hop_ns, int64_t absolute_late_ns) {
+  /// when no other device has answered SYNC `n` yet. `pace_late_ns` raises the relative
+  /// threshold above late_ns on a machine whose ticks are slow (lockstep: a set less than a
+  /// couple of tick periods behind is the machine's jitter, not the device's; 0: none).
+  Verdict on_answer(std::size_t i, uint64_t n, int64_t hop_ns, int64_t absolute_late_ns, int64_t pace_late_ns = 0) {
     Verdict v;
     if (i >= run_.size() || n >= fastest_.size()) return v;
     int64_t& fastest = fastest_[n];
@@ -53,7 +58,7 @@ class LatenessJudge {
       v.behind_ns = std::max<int64_t>(0, hop_ns - fastest);
       if (u.sets >= kLearnSets) {
         v.late = static_cast<double>(v.behind_ns) - u.mean >
-                 std::max(static_cast<double>(late_ns_), 6.0 * u.spread);
+                 std::max({static_cast<double>(late_ns_), static_cast<double>(pace_late_ns), 6.0 * u.spread});
       }
       fastest = std::min(fastest, hop_ns);
     }

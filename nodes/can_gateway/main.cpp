@@ -213,6 +213,7 @@ int run(node::NodeContext& ctx) {
   for (auto& r : rejected_by) r = 0;
   std::atomic<uint64_t> foreign_rx{0};  // frames of ids 0x001..0x07F
   std::atomic<int64_t> slow_tick_ns{0};  // decaying maximum of the wall time between SYNCs
+  std::atomic<int64_t> usual_tick_ns{0};  // lockstep: average wall time between SYNCs (1/64 per tick)
   const bool lockstep_run = ctx.scenario.time.mode == config::TimeMode::lockstep;
   // Real time: sets counted for the wrong SYNC after a lost one (answer_lateness.hpp).
   constexpr int kShiftedSetsInARow = 3;
@@ -369,7 +370,9 @@ int run(node::NodeContext& ctx) {
               const int64_t hop = node::monotonic_ns() - sync_sent_ns[n];
               can_hop[bi].add(hop);
               const int64_t absolute_ns = std::max<int64_t>(kLateHopNs, 2 * slow_tick_ns.load(std::memory_order_relaxed));
-              if (const auto v = lateness.on_answer(bi, n, hop, absolute_ns); v.detection) {
+              // Lockstep: behind by less than two usual tick periods is the machine's own jitter.
+              const int64_t pace_ns = lockstep_run ? 2 * usual_tick_ns.load(std::memory_order_relaxed) : 0;
+              if (const auto v = lateness.on_answer(bi, n, hop, absolute_ns, pace_ns); v.detection) {
                 late_pending[bi].behind_ns = v.behind_ns;
                 late_pending[bi].hop_ns = hop;
               }
@@ -1094,8 +1097,15 @@ int run(node::NodeContext& ctx) {
         const int64_t slow = slow_tick_ns.load(std::memory_order_relaxed);
         // The machine's pace, not the gateway's own waits for lost answers (counted in, a lost
         // answer would widen the next window 4 times over, and so on).
-        slow_tick_ns.store(std::max(now - sync_sent_ns.back() - answer_wait_ns, slow - slow / 100),
-                           std::memory_order_relaxed);
+        const int64_t period = now - sync_sent_ns.back() - answer_wait_ns;
+        slow_tick_ns.store(std::max(period, slow - slow / 100), std::memory_order_relaxed);
+        // The usual period: not from the first SYNCs (every process still warming up), then an
+        // average over the first 16 periods, then a running one with weight 1/64.
+        if (const std::size_t k = sync_sent_ns.size(); k >= 3) {
+          const int64_t usual = usual_tick_ns.load(std::memory_order_relaxed);
+          const int64_t w = std::min<int64_t>(static_cast<int64_t>(k) - 2, 64);
+          usual_tick_ns.store(usual + (period - usual) / w, std::memory_order_relaxed);
+        }
       }
       sync_sent_ns.push_back(now);
       lateness.on_sync();

@@ -86,6 +86,32 @@ TEST(LatenessJudge, TheUsuallyFastestDeviceIsJudgedWhenDelayed) {
   EXPECT_EQ(detected_at, 2U);
 }
 
+// A slow machine (lockstep on the emulated VM, ticks of 65 ms): a device 92 ms behind three sets
+// in a row, 66 ms beyond its usual 26 ms, is late by the 50 ms rule alone, not against a pace
+// threshold of two 65 ms ticks; a 150 ms delay is late against either.
+TEST(LatenessJudge, APaceThresholdKeepsASlowMachinesJitterFromBeingLate) {
+  auto run = [](int64_t pace_ns, int64_t behind_ns) {
+    LatenessJudge j(2, 512, 50 * kMs, 3);
+    uint64_t n = 0;
+    for (; n < 100; ++n) {  // usual: rw_y 26 ms behind alpha_x, give or take 2 ms
+      j.on_sync();
+      (void)j.on_answer(0, n, 6 * kMs, 400 * kMs, pace_ns);
+      EXPECT_FALSE(j.on_answer(1, n, 32 * kMs + (static_cast<int64_t>(n % 3) - 1) * 2 * kMs, 400 * kMs, pace_ns).late);
+    }
+    int detections = 0;
+    for (int k = 0; k < 3; ++k, ++n) {
+      j.on_sync();
+      (void)j.on_answer(0, n, 6 * kMs, 400 * kMs, pace_ns);
+      detections += j.on_answer(1, n, 6 * kMs + behind_ns, 400 * kMs, pace_ns).detection ? 1 : 0;
+    }
+    return detections;
+  };
+  EXPECT_EQ(run(0, 92 * kMs), 1);           // no pace threshold: a false alarm
+  EXPECT_EQ(run(130 * kMs, 92 * kMs), 0);   // two 65 ms ticks
+  EXPECT_EQ(run(130 * kMs, 180 * kMs), 1);  // a delay well past the machine's jitter
+  EXPECT_EQ(run(70 * kMs, 150 * kMs), 1);   // the VM's two-wheel run (35 ms ticks), 150 ms delayed
+}
+
 TEST(LatenessJudge, NothingIsJudgedWhileTheUsualIsLearnt) {
   LatenessJudge j(2, 64, 50 * kMs, 3);
   for (uint64_t n = 0; n < static_cast<uint64_t>(LatenessJudge::kLearnSets); ++n) {
