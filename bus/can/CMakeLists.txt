@@ -3,6 +3,7 @@ add_library(hil_bus_can STATIC
   bus_load.hpp
   channel.cpp
   channel.hpp
+  clock.hpp
   fault_channel.cpp
   fault_channel.hpp
   frame.cpp

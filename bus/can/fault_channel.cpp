@@ -5,16 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bus/can/clock.hpp"
 #include "bus/can/frame.hpp"
 
 namespace hil::can {
 namespace {
-
-std::int64_t monotonic_now() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 constexpr std::uint64_t splitmix64(std::uint64_t x) noexcept {
   x += 0x9E3779B97F4A7C15ULL;
@@ -69,7 +64,7 @@ std::size_t corrupt_payload(can_frame& f, std::uint8_t bits, std::uint64_t seed,
 }
 
 FaultChannel::FaultChannel(std::unique_ptr<Channel> inner, Clock clock)
-    : inner_(std::move(inner)), clock_(clock != nullptr ? clock : &monotonic_now) {}
+    : inner_(std::move(inner)), clock_(clock != nullptr ? clock : &monotonic_ns) {}
 
 FaultChannel::~FaultChannel() = default;
 

@@ -1,16 +1,8 @@
 #include "bus/can/metered_channel.hpp"
 
-#include <time.h>
+#include "bus/can/clock.hpp"
 
 namespace hil::can {
-
-namespace {
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-}  // namespace
 
 MeteredChannel::MeteredChannel(std::unique_ptr<Channel> inner, std::uint32_t bitrate_bps)
     : inner_(std::move(inner)), meter_(bitrate_bps) {}
@@ -20,7 +12,7 @@ void MeteredChannel::count(const can_frame& f) noexcept {
   if ((f.can_id & CAN_ERR_FLAG) != 0) {
     ++error_frames_;  // the controller's report, not a frame on the wire
   } else {
-    (void)meter_.add(f, now_ns());
+    (void)meter_.add(f, monotonic_ns());
   }
 }
 
