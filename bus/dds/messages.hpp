@@ -46,6 +46,9 @@ struct TruthState {
   uint8_t joint_count = 0;
   std::array<double, kMaxJoints> joint_angle_rad{};    ///< [rad] gimbal joint angles
   std::array<double, kMaxJoints> joint_rate_rad_s{};   ///< [rad/s] gimbal joint rates
+  bool has_target = false;                          ///< the scenario names an attitude target
+  std::array<double, 4> target_q_BN{1.0, 0.0, 0.0, 0.0};  ///< that target (w, x, y, z)
+  double attitude_error_rad = 0.0;                  ///< [rad] angle from q_BN to the target (0 without one)
   bool operator==(const TruthState&) const = default;
 };
 

@@ -80,6 +80,9 @@ void to_wire(const msg::TruthState& m, hil_msgs_TruthState& w) {
   w.joint_count = m.joint_count;
   to_c_array(m.joint_angle_rad, w.joint_angle_rad);
   to_c_array(m.joint_rate_rad_s, w.joint_rate_rad_s);
+  w.has_target = m.has_target;
+  to_c_array(m.target_q_BN, w.target_q_BN);
+  w.attitude_error_rad = m.attitude_error_rad;
 }
 void from_wire(const hil_msgs_TruthState& w, msg::TruthState& m) {
   m.t_ns = w.t_ns;
@@ -93,6 +96,9 @@ void from_wire(const hil_msgs_TruthState& w, msg::TruthState& m) {
   m.joint_count = w.joint_count;
   from_c_array(w.joint_angle_rad, m.joint_angle_rad);
   from_c_array(w.joint_rate_rad_s, m.joint_rate_rad_s);
+  m.has_target = w.has_target;
+  from_c_array(w.target_q_BN, m.target_q_BN);
+  m.attitude_error_rad = w.attitude_error_rad;
 }
 
 void to_wire(const msg::GyroSample& m, hil_msgs_GyroSample& w) {

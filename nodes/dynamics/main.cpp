@@ -29,8 +29,10 @@ using multibody::MultibodyModel;
 using multibody::MultibodyState;
 using multibody::MultibodyWorkspace;
 
+// The plant's true state, and its attitude error against the scenario's target when it has one
+// (the same angle RunMetrics reports in summary.json, so a live plot and the summary agree).
 msg::TruthState make_truth(const MultibodyModel& m, const MultibodyState& s, MultibodyWorkspace& ws,
-                           uint64_t tick, int64_t t_ns) {
+                           uint64_t tick, int64_t t_ns, const std::optional<Eigen::Quaterniond>& target) {
   msg::TruthState t{};
   t.t_ns = t_ns;
   t.tick = tick;
@@ -47,6 +49,11 @@ msg::TruthState make_truth(const MultibodyModel& m, const MultibodyState& s, Mul
   for (std::size_t j = 0; j < t.joint_count; ++j) {
     t.joint_angle_rad[j] = s.joint_angle_rad[j];
     t.joint_rate_rad_s[j] = s.joint_rate_rad_s[j];
+  }
+  if (target) {
+    t.has_target = true;
+    t.target_q_BN = {target->w(), target->x(), target->y(), target->z()};
+    t.attitude_error_rad = s.q_BN.angularDistance(*target);
   }
   return t;
 }
@@ -190,7 +197,7 @@ int run(node::NodeContext& ctx) {
   dynamics::RunMetrics metrics(sc.target_q_BN);
   metrics.start(sample_of(model, state, mws, 0.0));
   TruthCsv csv(ctx.opts.out, model.wheel_count);
-  csv.row(sample_of(model, state, mws, 0.0), make_truth(model, state, mws, 0, 0), 0.0,
+  csv.row(sample_of(model, state, mws, 0.0), make_truth(model, state, mws, 0, 0, sc.target_q_BN), 0.0,
           metrics.attitude_error_deg(state.q_BN));
   // Antenna tracking against the Fig. 2 command, when the flight software flies it.
   std::unique_ptr<dynamics::TrackingMetrics> tracking;
@@ -258,7 +265,7 @@ int run(node::NodeContext& ctx) {
       last_tick_ns = now;
     }
     timing.poll(t_ns);
-    t_now = make_truth(model, state, mws, k, t_ns);
+    t_now = make_truth(model, state, mws, k, t_ns, sc.target_q_BN);
     if (!clock.write({t_ns, k, end}) || !truth.write(t_now)) ctx.health->count_error();
     if (end || node::stop_requested()) break;
 
@@ -331,7 +338,7 @@ int run(node::NodeContext& ctx) {
     x.jet_impulse_Nms = jet_impulse;
     metrics.observe(x);
     observe_tracking(x.t_s);
-    csv.row(x, make_truth(model, state, mws, k + 1, 0), metrics.jet_impulse_Nms(),
+    csv.row(x, make_truth(model, state, mws, k + 1, 0, sc.target_q_BN), metrics.jet_impulse_Nms(),
             metrics.attitude_error_deg(state.q_BN));
     if (!lockstep) {
       loop.done(node::monotonic_ns(), wall0 + static_cast<int64_t>(wall_period * static_cast<double>(k + 2)));

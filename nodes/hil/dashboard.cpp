@@ -162,6 +162,23 @@ void DashboardState::on(const msg::TruthState& m) {
   set("att.pitch", "attitude", "pitch (3-2-1)", "deg", pitch * kRadToDeg, m.t_ns, m.tick);
   set("att.yaw", "attitude", "yaw (3-2-1)", "deg", yaw * kRadToDeg, m.t_ns, m.tick);
   set("att.angle", "attitude", "rotation from N", "deg", angle * kRadToDeg, m.t_ns, m.tick);
+  if (m.has_target) {
+    // Against the scenario's target: the angle (as summary.json has it) and the error rotation
+    // q_err = conj(target) * q_BN as a rotation vector, in the target frame's axes.
+    const double tw = m.target_q_BN[0], tx = -m.target_q_BN[1], ty = -m.target_q_BN[2], tz = -m.target_q_BN[3];
+    double ew = tw * w - tx * x - ty * y - tz * z;
+    double ex = tw * x + tx * w + ty * z - tz * y;
+    double ey = tw * y - tx * z + ty * w + tz * x;
+    double ez = tw * z + tx * y - ty * x + tz * w;
+    if (ew < 0.0) ew = -ew, ex = -ex, ey = -ey, ez = -ez;  // the short way round
+    const double vn = std::sqrt(ex * ex + ey * ey + ez * ez);
+    const double scale = vn > 1e-12 ? 2.0 * std::atan2(vn, ew) / vn : 2.0;
+    set("att_err.angle", "attitude_error", "angle to target", "deg", m.attitude_error_rad * kRadToDeg, m.t_ns,
+        m.tick);
+    set("att_err.x", "attitude_error", "error rotation x", "deg", ex * scale * kRadToDeg, m.t_ns, m.tick);
+    set("att_err.y", "attitude_error", "error rotation y", "deg", ey * scale * kRadToDeg, m.t_ns, m.tick);
+    set("att_err.z", "attitude_error", "error rotation z", "deg", ez * scale * kRadToDeg, m.t_ns, m.tick);
+  }
   static constexpr const char* kQ[] = {"q_BN.w", "q_BN.x", "q_BN.y", "q_BN.z"};
   for (std::size_t i = 0; i < 4; ++i) set(kQ[i], "", kQ[i], "", m.q_BN[i], m.t_ns, m.tick);
   static constexpr const char* kAxis[] = {"x", "y", "z"};

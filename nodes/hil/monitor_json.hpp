@@ -46,7 +46,8 @@ NLOHMANN_JSON_SERIALIZE_ENUM(NodeState, {{NodeState::unconfigured, "unconfigured
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SimClock, t_ns, tick, end)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TruthState, t_ns, tick, q_BN, omega_BN_B, H_N, wheel_count, wheel_speed_rad_s,
-                                   wheel_h_Nms, joint_count, joint_angle_rad, joint_rate_rad_s)
+                                   wheel_h_Nms, joint_count, joint_angle_rad, joint_rate_rad_s,
+                                   has_target, target_q_BN, attitude_error_rad)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(AttitudeSample, t_ns, tick, q_BN, valid)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(EncoderSample, t_ns, tick, count, angle_rad, rate_rad_s, valid)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ThrusterCommand, t_ns, tick, count, on_time_s, isolate_mask)

@@ -5,6 +5,8 @@
 //  - DashboardBrowser.* (label browser): the page in Debian's chromium (tests/js/dashboard_check.mjs,
 //    playwright-core) while a real bench runs, checked against `hil monitor echo`'s independent
 //    reading of the same DDS topic.
+// Eigen before httplib.h (which leaves macros Eigen's templates trip on).
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <signal.h>
@@ -173,6 +175,40 @@ TEST(DashboardUnit, SnapshotHasTheLatestValuesHealthAndCounts) {
   EXPECT_EQ(j["faults"][0]["kind"], "stuck");
   EXPECT_EQ(j["fault_count"], 1);
   EXPECT_TRUE(j["signals"].contains("dds_rate.WheelTelemetry")) << "DDS traffic per topic";
+}
+
+TEST(DashboardUnit, PlotsTheAttitudeErrorOnlyAgainstATarget) {
+  DashboardState s(60.0, 10.0);
+  // The craft 30 deg about x from N; first no target, then a target 30 deg about z. The angle
+  // is what dynamics puts in the sample; the page's components come from the two quaternions.
+  const double h = 30.0 * std::numbers::pi / 360.0;
+  hil::msg::TruthState t = truth(1, 0.0);
+  t.q_BN = {std::cos(h), std::sin(h), 0.0, 0.0};
+  s.on(t);
+  s.sample();
+  json j = s.snapshot();
+  EXPECT_FALSE(j["signals"].contains("att_err.angle")) << "no target, no error plot";
+  EXPECT_NEAR(j["signals"]["att.angle"]["v"].get<double>(), 30.0, 1e-9);
+
+  t.tick = 2;
+  t.has_target = true;
+  t.target_q_BN = {std::cos(h), 0.0, 0.0, std::sin(h)};  // 30 deg about z
+  const Eigen::Quaterniond q(t.q_BN[0], t.q_BN[1], t.q_BN[2], t.q_BN[3]);
+  const Eigen::Quaterniond qt(t.target_q_BN[0], t.target_q_BN[1], t.target_q_BN[2], t.target_q_BN[3]);
+  t.attitude_error_rad = q.angularDistance(qt);
+  s.on(t);
+  s.sample();
+  j = s.snapshot();
+  ASSERT_TRUE(j["signals"].contains("att_err.angle")) << j["signals"].dump(2);
+  EXPECT_EQ(j["signals"]["att_err.angle"]["group"], "attitude_error");
+  EXPECT_NEAR(j["signals"]["att_err.angle"]["v"].get<double>(), t.attitude_error_rad * 180.0 / std::numbers::pi, 1e-9);
+  // The error rotation's components: the same rotation as q_err = conj(target) * q_BN.
+  const Eigen::AngleAxisd e(qt.conjugate() * q);
+  const Eigen::Vector3d v = e.angle() * e.axis() * 180.0 / std::numbers::pi;
+  EXPECT_NEAR(j["signals"]["att_err.x"]["v"].get<double>(), v.x(), 1e-9);
+  EXPECT_NEAR(j["signals"]["att_err.y"]["v"].get<double>(), v.y(), 1e-9);
+  EXPECT_NEAR(j["signals"]["att_err.z"]["v"].get<double>(), v.z(), 1e-9);
+  EXPECT_NEAR(v.norm(), j["signals"]["att_err.angle"]["v"].get<double>(), 1e-9);
 }
 
 TEST(DashboardUnit, ParsesListenAddresses) {
@@ -462,7 +498,7 @@ TEST(DashboardBrowser, ShowsTheRunningBenchAsItsTelemetrySays) {
     }
     EXPECT_GT(rd["timing_rows"].get<int>(), 0);
     EXPECT_GT(rd["latest_rows"].get<int>(), 10);
-    for (const char* plot : {"wheel_speed", "rate", "attitude", "timing"}) EXPECT_GT(rd["ink"][plot].get<int>(), 0) << plot;
+    for (const char* plot : {"wheel_speed", "rate", "attitude", "attitude_error", "timing"}) EXPECT_GT(rd["ink"][plot].get<int>(), 0) << plot;
     const uint64_t values = std::stoull(rd["values"].get<std::string>());
     const uint64_t points = std::stoull(rd["points"].get<std::string>());
     EXPECT_EQ(std::stoull(rd["decimated"].get<std::string>()), values - points);
@@ -477,6 +513,10 @@ TEST(DashboardBrowser, ShowsTheRunningBenchAsItsTelemetrySays) {
     EXPECT_NE(b["wheels"][i]["speed"], a["wheels"][i]["speed"]) << "wheel " << i;
   }
   EXPECT_NE(b["rate_x"], a["rate_x"]);
+  // The attitude error to the bench's target (N) is live: shown, and moved on.
+  ASSERT_TRUE(a["attitude_error"].is_string()) << a.dump();
+  ASSERT_TRUE(b["attitude_error"].is_string()) << b.dump();
+  EXPECT_NE(b["attitude_error"], a["attitude_error"]);
   // By the second read: each wheel by its device's name (DeviceHealth says which wheel a device
   // drives), and the bus load (BusStats, once a second) plotted.
   std::set<std::string> names;

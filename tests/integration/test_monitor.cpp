@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -65,6 +67,22 @@ TEST(HilMonitor, SeesARunningBench) {
       EXPECT_GT(samples[i]["sample"]["tick"].get<uint64_t>(), samples[i - 1]["sample"]["tick"].get<uint64_t>());
     }
   }
+
+  // The plant's truth carries the attitude error against the scenario's target (N here): the
+  // angle of q_BN from identity, as summary.json computes it.
+  const Result truth = run_hil(dir, "truth", {"monitor", "echo", "TruthState", "--domain", domain, "--count", "3", "--duration", "10"});
+  ASSERT_EQ(truth.rc, 0) << truth.text;
+  const auto truths = json_lines(truth.text);
+  ASSERT_EQ(truths.size(), 3u) << truth.text;
+  for (const auto& l : truths) {
+    const auto& s = l["sample"];
+    ASSERT_TRUE(s["has_target"].get<bool>()) << s.dump();
+    EXPECT_EQ(s["target_q_BN"], json::array({1.0, 0.0, 0.0, 0.0})) << s.dump();
+    const auto q = s["q_BN"].get<std::vector<double>>();
+    const double angle = 2.0 * std::atan2(std::hypot(q[1], q[2], q[3]), std::fabs(q[0]));
+    EXPECT_NEAR(s["attitude_error_rad"].get<double>(), angle, 1e-9) << s.dump();
+  }
+  EXPECT_GT(truths.back()["sample"]["attitude_error_rad"].get<double>(), 0.0) << "the craft turns from N";
 
   const Result topics = run_hil(dir, "topics", {"monitor", "topics", "--domain", domain, "--wait", "2"});
   ASSERT_EQ(topics.rc, 0) << topics.text;

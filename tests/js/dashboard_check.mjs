@@ -68,12 +68,14 @@ function readPage() {
     timing_rows: document.querySelectorAll("#timing tr[data-timing]").length,
     latest_rows: document.querySelectorAll("#latest [data-signal]").length,
     rate_x: text('[data-signal="rate.x"]'),
+    attitude_error: text('[data-signal="att_err.angle"]'),
     decimated: text("#decimated"),
     values: text("#values"),
     points: text("#points"),
     streams: text("#streams"),
     conn: text("#conn"),
     ink: { wheel_speed: ink("canvas-wheel_speed"), rate: ink("canvas-rate"), attitude: ink("canvas-attitude"),
+           attitude_error: ink("canvas-attitude_error"),
            timing: ink("timing-canvas"), bus: ink("canvas-bus") },
   };
 }

@@ -52,6 +52,9 @@ void fill(msg::TruthState& m) {
     m.joint_angle_rad[i] = 0.3 * static_cast<double>(i) - 1.0;
     m.joint_rate_rad_s[i] = 0.002 * static_cast<double>(i);
   }
+  m.has_target = true;
+  m.target_q_BN = {0.0, 0.6, 0.0, 0.8};
+  m.attitude_error_rad = 2.5;
 }
 void expect_same(const msg::TruthState& a, const msg::TruthState& b) {
   EXPECT_EQ(a.t_ns, b.t_ns);
@@ -65,6 +68,9 @@ void expect_same(const msg::TruthState& a, const msg::TruthState& b) {
   EXPECT_EQ(a.joint_count, b.joint_count);
   EXPECT_EQ(a.joint_angle_rad, b.joint_angle_rad);
   EXPECT_EQ(a.joint_rate_rad_s, b.joint_rate_rad_s);
+  EXPECT_EQ(a.has_target, b.has_target);
+  EXPECT_EQ(a.target_q_BN, b.target_q_BN);
+  EXPECT_EQ(a.attitude_error_rad, b.attitude_error_rad);
 }
 
 void fill(msg::GyroSample& m) {

@@ -8,7 +8,9 @@ time: {mode: realtime, time_scale: 1, physics_rate_hz: 1000, control_rate_hz: 10
 initial_state:
   omega_BN_B_deg_s: [0.6017, -0.5014, 0.6217]
   wheel_momentum_Nms: [0.6, 0.8]
-adcs: {law: two_wheel_damping, damping_gain_Nms_per_rad: [3.0, 3.0]}
+# A target for the live attitude error (TruthState.attitude_error_rad): N itself. The damping law
+# does not steer to it, so the error grows as the craft turns; it is there to be watched.
+adcs: {law: two_wheel_damping, damping_gain_Nms_per_rad: [3.0, 3.0], target_q_BN: [1, 0, 0, 0]}
 nodes:
   - {name: dynamics, type: dynamics}
   - {name: sensors, type: sensors}
