@@ -28,7 +28,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev
-  can-utils iproute2 gnuplot-nox
+  can-utils iproute2 gnuplot-nox openssl
   qemu-system-x86 busybox-static cpio xz-utils tshark
   python3-can rt-tests
   libcpp-httplib-dev nodejs chromium

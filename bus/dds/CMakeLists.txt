@@ -2,6 +2,7 @@
 # The generated IDL code (hil_msgs_idl) is linked PRIVATE: only topics.cpp sees it.
 add_library(hil_bus_dds STATIC
   dds.cpp
+  security.cpp
   topics.cpp
 )
 add_library(hil::bus_dds ALIAS hil_bus_dds)

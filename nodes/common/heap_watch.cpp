@@ -27,8 +27,13 @@ __attribute__((tls_model("initial-exec"))) thread_local bool t_in_hook = false;
 
 std::atomic<uint64_t> g_allocations{0};
 std::atomic<uint64_t> g_dds_allocations{0};
-// Where Cyclone DDS's library is mapped: allocations it makes itself are counted apart.
-std::atomic<uintptr_t> g_dds_lo{0}, g_dds_hi{0};
+// Where Cyclone DDS is mapped: allocations it makes itself are counted apart. That is libddsc,
+// and in secure mode its security plugins and the OpenSSL library they encrypt with (they
+// allocate per message sent: thousands a second).
+constexpr int kMaxDdsRanges = 8;
+std::atomic<uintptr_t> g_dds_lo[kMaxDdsRanges]{}, g_dds_hi[kMaxDdsRanges]{};
+std::atomic<int> g_dds_ranges{0};
+std::atomic<bool> g_dds_mapped{false};
 std::atomic<uint64_t> g_threads{0};
 std::atomic<bool> g_stack_taken{false};
 void* g_stack[32];
@@ -37,9 +42,12 @@ int g_stack_depth = 0;
 inline void note(const void* caller) noexcept {
   if (!t_watching || t_in_hook) return;
   const auto at = reinterpret_cast<uintptr_t>(caller);
-  if (at >= g_dds_lo.load(std::memory_order_relaxed) && at < g_dds_hi.load(std::memory_order_relaxed)) {
-    g_dds_allocations.fetch_add(1, std::memory_order_relaxed);
-    return;
+  const int ranges = g_dds_ranges.load(std::memory_order_relaxed);
+  for (int i = 0; i < ranges; ++i) {
+    if (at >= g_dds_lo[i].load(std::memory_order_relaxed) && at < g_dds_hi[i].load(std::memory_order_relaxed)) {
+      g_dds_allocations.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
   }
   t_in_hook = true;  // backtrace() may allocate on its first call: do not count or recurse
   g_allocations.fetch_add(1, std::memory_order_relaxed);
@@ -90,10 +98,16 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
 namespace hil::node::heap {
 
 void watch_this_thread() noexcept {
-  if (g_dds_hi.load() == 0) {
+  if (!g_dds_mapped.exchange(true)) {
+    // Once, at the first watch: by then the participants exist, so the plugins are loaded.
     dl_iterate_phdr(
         [](dl_phdr_info* info, std::size_t, void*) -> int {
-          if (info->dlpi_name == nullptr || std::strstr(info->dlpi_name, "libddsc") == nullptr) return 0;
+          if (info->dlpi_name == nullptr) return 0;
+          const char* n = info->dlpi_name;
+          if (std::strstr(n, "libddsc") == nullptr && std::strstr(n, "libdds_security_") == nullptr &&
+              std::strstr(n, "libcrypto.so") == nullptr && std::strstr(n, "libssl.so") == nullptr) {
+            return 0;
+          }
           uintptr_t lo = UINTPTR_MAX, hi = 0;
           for (int i = 0; i < info->dlpi_phnum; ++i) {
             const auto& ph = info->dlpi_phdr[i];
@@ -101,10 +115,12 @@ void watch_this_thread() noexcept {
             lo = std::min<uintptr_t>(lo, info->dlpi_addr + ph.p_vaddr);
             hi = std::max<uintptr_t>(hi, info->dlpi_addr + ph.p_vaddr + ph.p_memsz);
           }
-          if (hi == 0) return 0;
-          g_dds_lo = lo;
-          g_dds_hi = hi;
-          return 1;
+          const int k = g_dds_ranges.load();
+          if (hi == 0 || k >= kMaxDdsRanges) return 0;
+          g_dds_lo[k] = lo;
+          g_dds_hi[k] = hi;
+          g_dds_ranges = k + 1;
+          return 0;
         },
         nullptr);
   }

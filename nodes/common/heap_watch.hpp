@@ -33,7 +33,8 @@ class Pause {
 /// Allocations counted so far, all watched threads together, except Cyclone DDS's own.
 [[nodiscard]] uint64_t allocations() noexcept;
 /// Allocations Cyclone DDS itself made on a watched thread (the library's own code called
-/// malloc: e.g. the serialised copy of a sample that dds_write keeps), counted apart from
+/// malloc: e.g. the serialised copy of a sample that dds_write keeps; in secure mode also its
+/// security plugins and OpenSSL, which allocate per message they encrypt), counted apart from
 /// allocations().
 [[nodiscard]] uint64_t dds_allocations() noexcept;
 /// Threads that ever watched (0: no loop reached its warmed-up state).

@@ -4,7 +4,10 @@
 #include <spdlog/cfg/env.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
 #include <iostream>
+
+#include "bus/dds/security.hpp"
 
 #include "nodes/hil/bench.hpp"
 #include "nodes/hil/dashboard.hpp"
@@ -57,6 +60,11 @@ int main(int argc, char** argv) {
   cmd_run->add_option("--dashboard", run.dashboard,
                       "Serve the live dashboard at ADDR:PORT while the run goes (as `hil monitor web --listen`; "
                       "e.g. 127.0.0.1:8080)");
+  cmd_run->add_option("--secure", run.secure,
+                      "Secure mode: join with DDS Security, every node with its own certificate and permissions "
+                      "from DIR (made by scripts/dds-security; docs/dds-security.md)")
+      ->type_name("DIR")
+      ->check(CLI::ExistingDirectory);
   cmd_run->add_option("--baseline", run.baseline,
                       "Another run (summary.json or its out dir): record in this summary the ratio "
                       "baseline / this run of every error and jet-impulse metric both have");
@@ -262,6 +270,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
 
+  // Secure mode for the tools that join a running bench's domain: one identity of DIR.
+  std::filesystem::path secure_dir;
+  std::string identity = "hil";
+  for (CLI::App* c : {cmd_inject, cmd_topics, cmd_hz, cmd_echo, cmd_health, cmd_web}) {
+    c->add_option("--secure", secure_dir,
+                  "Join a secured bench's domain with DDS Security, as --identity from DIR (scripts/dds-security)")
+        ->type_name("DIR")
+        ->check(CLI::ExistingDirectory);
+    c->add_option("--identity", identity, "With --secure: whose certificate and permissions to use")
+        ->capture_default_str();
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -273,6 +293,15 @@ int main(int argc, char** argv) {
   if (!log_level.empty()) spdlog::set_level(spdlog::level::from_str(log_level));
   run.log_level = log_level;
 
+  if (!secure_dir.empty()) {
+    try {
+      const std::string uri = hil::dds::secure_uri(secure_dir, identity, hil::dds::plain_config());
+      ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "hil: --secure: " << e.what() << "\n";
+      return 2;
+    }
+  }
   if (*cmd_run) return hil::launcher::run_scenario(run);
   if (*cmd_replay) return hil::launcher::run_replay(replay, std::cout, std::cerr);
   if (*cmd_record_info) return hil::launcher::record_info(record_file, std::cout, std::cerr);

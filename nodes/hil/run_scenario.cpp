@@ -21,6 +21,7 @@
 #include "bus/can/channel.hpp"
 #include "bus/can/sim_bus.hpp"
 #include "bus/dds/dds.hpp"
+#include "bus/dds/security.hpp"
 #include "bus/dds/topics.hpp"
 #include "nodes/adcs/law_factory.hpp"
 #include "nodes/common/yaml_reader.hpp"
@@ -310,6 +311,33 @@ int run_scenario(const RunOptions& opts) {
     }
   }
 
+  // Secure mode (docs/dds-security.md): every process joins the domain with its own identity
+  // from opts.secure: each node by its name, the recorder as "recorder", and this launcher
+  // (its fault events, and the dashboard it starts) as "hil".
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> dds_env;
+  if (!opts.secure.empty()) {
+    const std::string plain = dds::plain_config();
+    std::vector<std::string> ids{"hil"};
+    for (const auto& l : launches) ids.push_back(l.name);
+    if (opts.record) ids.push_back("recorder");
+    std::string missing, all;
+    for (const auto& id : ids) {
+      all += (all.empty() ? "" : " ") + id;
+      try {
+        dds_env[id] = {{"CYCLONEDDS_URI", dds::secure_uri(opts.secure, id, plain)}};
+      } catch (const std::runtime_error&) {
+        missing += (missing.empty() ? "" : ", ") + id;
+      }
+    }
+    if (!missing.empty()) {
+      std::fprintf(stderr, "hil run: --secure %s: no certificate or permissions for %s (make them: "
+                           "scripts/dds-security %s --nodes \"%s\")\n",
+                   opts.secure.c_str(), missing.c_str(), opts.secure.c_str(), all.c_str());
+      return kExitBadInput;
+    }
+    ::setenv("CYCLONEDDS_URI", dds_env["hil"].front().second.c_str(), 1);
+  }
+
   const auto out = opts.out.empty() ? std::filesystem::path("out") / (sc.name + "-" + utc_stamp())
                                     : opts.out;
   std::error_code ec;
@@ -472,7 +500,7 @@ int run_scenario(const RunOptions& opts) {
       }
       const auto log = out / "logs" / (node + ".log");
       std::filesystem::remove_all(out / "csv", ec);
-      infra.start({node, bin / "hil-recorder", a, {}, log});
+      infra.start({node, bin / "hil-recorder", a, dds_env[node], log});
       types[node] = "recorder";
       const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
       while (failure.empty() && !file_contains(log, "recording to")) {
@@ -515,7 +543,7 @@ int run_scenario(const RunOptions& opts) {
     }
     for (const auto& l : launches) {
       if (!failure.empty()) break;
-      child_specs[l.name] = {l.name, l.exe, l.args, {}, out / "logs" / (l.name + ".log")};
+      child_specs[l.name] = {l.name, l.exe, l.args, dds_env[l.name], out / "logs" / (l.name + ".log")};
       sup.start(child_specs[l.name]);
       types[l.name] = l.type;
     }

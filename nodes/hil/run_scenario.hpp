@@ -34,6 +34,9 @@ struct RunOptions {
   /// metric (*error_deg*) and jet_impulse_Nms both runs have, the ratio baseline / this run.
   std::filesystem::path baseline;
   std::filesystem::path bin_dir;      ///< where the node executables are; empty = beside hil
+  /// Secure mode: the directory scripts/dds-security made; every process joins with its own
+  /// identity from it (docs/dds-security.md). Empty: the plain domain.
+  std::filesystem::path secure;
 };
 
 /// Exit codes of `hil run`.

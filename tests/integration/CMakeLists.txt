@@ -23,6 +23,15 @@ add_dependencies(test_monitor hil)
 hil_set_warnings(test_monitor)
 gtest_discover_tests(test_monitor PROPERTIES LABELS integration TIMEOUT 300)
 
+# Secure mode end to end: a bench with DDS Security, and tools with and without the right
+# certificate (label security).
+add_executable(test_secure_run test_secure_run.cpp)
+target_link_libraries(test_secure_run PRIVATE hil::test_support nlohmann_json::nlohmann_json)
+target_compile_definitions(test_secure_run PRIVATE HIL_EXE="$<TARGET_FILE:hil>")
+add_dependencies(test_secure_run hil)
+hil_set_warnings(test_secure_run)
+gtest_discover_tests(test_secure_run PROPERTIES LABELS security TIMEOUT 300)
+
 # `hil monitor web`: the dashboard's server alone (unit), and its page in Debian's chromium
 # (tests/js/dashboard_check.mjs, playwright-core) against a running bench (browser). The browser
 # test fails, saying to run ./scripts/bootstrap.sh test, when chromium or tests/js/node_modules
