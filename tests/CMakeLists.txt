@@ -1,4 +1,5 @@
-# Tests mirror the source tree. Labels: unit, integration, vcan (later: bench, browser, netns).
+# Tests mirror the source tree. Labels: unit, integration, browser, scenario, faults, security,
+# netns, vcan.
 add_subdirectory(support)
 add_subdirectory(bus/can)
 add_subdirectory(bus/canopen)
@@ -7,3 +8,4 @@ add_subdirectory(nodes)
 add_subdirectory(integration)
 add_subdirectory(vcan)
 add_subdirectory(scenarios)
+add_subdirectory(netns)

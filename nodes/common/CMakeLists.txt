@@ -1,5 +1,5 @@
 # Configuration: scenario and spacecraft files (no DDS; the launcher and tests use it alone).
-add_library(hil_config STATIC yaml_reader.cpp spacecraft.cpp scenario.cpp device_profile.cpp faults.cpp
+add_library(hil_config STATIC yaml_reader.cpp spacecraft.cpp scenario.cpp deployment.cpp device_profile.cpp faults.cpp
   faults_device.cpp faults_can.cpp faults_sensor.cpp faults_process.cpp)
 add_library(hil::config ALIAS hil_config)
 target_include_directories(hil_config PUBLIC ${HIL_SOURCE_DIR})

@@ -286,7 +286,7 @@ void check_name(const YamlReader& v) {
 Scenario load_scenario(const std::filesystem::path& file) {
   const YamlReader root = YamlReader::load_file(file);
   root.check_keys({"scenario", "description", "spacecraft", "duration_s", "time", "can", "initial_state",
-                   "adcs", "nodes", "criteria", "faults"});
+                   "adcs", "nodes", "criteria", "faults", "hosts", "dds"});  // hosts, dds: deployment.hpp
   Scenario s;
   s.file = file;
   s.name = root.get_string("scenario");

@@ -65,6 +65,14 @@ int main(int argc, char** argv) {
                       "from DIR (made by scripts/dds-security; docs/dds-security.md)")
       ->type_name("DIR")
       ->check(CLI::ExistingDirectory);
+  cmd_run->add_option("--hosts", run.hosts,
+                      "Multi-host: which host runs which node, and DDS discovery (a file with hosts: and dds:; "
+                      "default: the scenario's own hosts:, if any)")
+      ->type_name("FILE")
+      ->check(CLI::ExistingFile);
+  cmd_run->add_option("--host", run.host,
+                      "Multi-host: start only this host's nodes, with its DDS configuration; the others run on "
+                      "their hosts (each with its own `hil run --host`) and meet over DDS");
   cmd_run->add_option("--baseline", run.baseline,
                       "Another run (summary.json or its out dir): record in this summary the ratio "
                       "baseline / this run of every error and jet-impulse metric both have");

@@ -22,6 +22,7 @@
 #include "bus/can/sim_bus.hpp"
 #include "bus/dds/dds.hpp"
 #include "bus/dds/security.hpp"
+#include "nodes/common/deployment.hpp"
 #include "bus/dds/topics.hpp"
 #include "nodes/adcs/law_factory.hpp"
 #include "nodes/common/yaml_reader.hpp"
@@ -211,6 +212,65 @@ int run_scenario(const RunOptions& opts) {
       return kExitBadInput;
     }
   }
+  // Multi-host (deployment.hpp): with --host, this launcher runs that host's share of the nodes;
+  // the others run on their hosts and meet this one's over DDS.
+  std::optional<config::Deployment> deployment;
+  try {
+    deployment = config::load_deployment(opts.hosts.empty() ? opts.scenario : opts.hosts, sc);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "hil run: %s\n", e.what());
+    return kExitBadInput;
+  }
+  if (!opts.hosts.empty() && !deployment) {
+    std::fprintf(stderr, "hil run: --hosts %s: no 'hosts:' list in it\n", opts.hosts.c_str());
+    return kExitBadInput;
+  }
+  const config::HostSpec* here = nullptr;
+  if (!opts.host.empty()) {
+    if (!deployment) {
+      std::fprintf(stderr, "hil run: --host %s: the scenario names no hosts (give --hosts FILE)\n", opts.host.c_str());
+      return kExitBadInput;
+    }
+    here = deployment->host(opts.host);
+    if (here == nullptr) {
+      std::string names;
+      for (const auto& h : deployment->hosts) names += (names.empty() ? "" : ", ") + h.name;
+      std::fprintf(stderr, "hil run: --host %s: not a host of %s (hosts: %s)\n", opts.host.c_str(),
+                   deployment->file.c_str(), names.c_str());
+      return kExitBadInput;
+    }
+  }
+  auto runs_here = [&](const std::string& node) { return here == nullptr || deployment->host_of(node) == here; };
+  const auto is_can_node = [](config::NodeType t) {
+    return t == config::NodeType::can_gateway || t == config::NodeType::rw_driver ||
+           t == config::NodeType::thruster_driver || t == config::NodeType::gimbal_driver;
+  };
+  bool can_here = false, plant_here = false;
+  for (const auto& n : sc.nodes) {
+    if (!runs_here(n.name)) continue;
+    can_here = can_here || is_can_node(n.type);
+    plant_here = plant_here || n.type == config::NodeType::dynamics;
+  }
+  // The recorder runs beside the plant (whose start waits for it); it records CAN where the
+  // bus is on this host.
+  const bool record = opts.record && plant_here;
+  if (here != nullptr) {
+    // This host's Cyclone configuration, for this launcher and every process it starts; a
+    // CYCLONEDDS_URI of the user's comes after it (Cyclone merges in order: it wins).
+    std::string uri = config::dds_config(*deployment, *here);
+    if (const char* env = std::getenv("CYCLONEDDS_URI"); env != nullptr && env[0] != '\0') uri += std::string(",") + env;
+    ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    std::string nodes;
+    for (const auto& n : here->nodes) nodes += (nodes.empty() ? "" : ", ") + n;
+    std::fprintf(stderr, "hil run: host '%s' of %s: nodes %s%s; DDS discovery %s%s\n", here->name.c_str(),
+                 deployment->file.c_str(), nodes.c_str(), record ? ", recorder" : "",
+                 deployment->discovery == config::Discovery::multicast ? "by multicast" : "by unicast peers",
+                 here->interface.empty() ? "" : (" on " + here->interface).c_str());
+  } else if (deployment) {
+    std::fprintf(stderr, "hil run: every node runs on this host (%s names hosts: --host NAME runs one host's share)\n",
+                 deployment->file.c_str());
+  }
+
   // The buses: A from --can, B from --can-b (scenario can.redundant). The nominal one carries
   // the traffic; every CAN node gets it as --can and the other as --can-redundant.
   struct Bus {
@@ -291,14 +351,16 @@ int run_scenario(const RunOptions& opts) {
     return 5;
   };
   std::vector<const config::NodeEntry*> entries;
-  for (const auto& n : sc.nodes) entries.push_back(&n);
+  for (const auto& n : sc.nodes) {
+    if (runs_here(n.name)) entries.push_back(&n);
+  }
   std::stable_sort(entries.begin(), entries.end(),
                    [&](auto* a, auto* b) { return order(a->type) < order(b->type); });
   for (const auto* n : entries) {
     launches.push_back({n->name, config::to_string(n->type), bin / config::executable_name(n->type),
                         common_args(n->name)});
     // The clock master starts tick 0 once the recorder is up too (its readers matched).
-    if (opts.record && n->type == config::NodeType::dynamics) {
+    if (record && n->type == config::NodeType::dynamics) {
       launches.back().args.push_back("--wait-for");
       launches.back().args.push_back("recorder");
     }
@@ -319,7 +381,7 @@ int run_scenario(const RunOptions& opts) {
     const std::string plain = dds::plain_config();
     std::vector<std::string> ids{"hil"};
     for (const auto& l : launches) ids.push_back(l.name);
-    if (opts.record) ids.push_back("recorder");
+    if (record) ids.push_back("recorder");
     std::string missing, all;
     for (const auto& id : ids) {
       all += (all.empty() ? "" : " ") + id;
@@ -381,11 +443,16 @@ int run_scenario(const RunOptions& opts) {
   std::unique_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Reader<msg::SimClock>> clock;
   std::unique_ptr<dds::Reader<msg::FaultEvent>> fault_reader;
+  std::unique_ptr<dds::Reader<msg::NodeHealth>> health_reader;
+  std::map<std::string, msg::NodeState> node_states;  // by NodeHealth (multi-host)
   std::vector<msg::FaultEvent> fault_log;
   try {
     participant = std::make_unique<dds::Participant>(opts.domain, dds::ParticipantOptions{.name = "hil run"});
     clock = std::make_unique<dds::Reader<msg::SimClock>>(*participant);
     fault_reader = std::make_unique<dds::Reader<msg::FaultEvent>>(*participant);
+    // One host's share of a run: how many of the scenario's nodes are up is what NodeHealth
+    // says, wherever they run.
+    if (here != nullptr) health_reader = std::make_unique<dds::Reader<msg::NodeHealth>>(*participant);
   } catch (const std::exception& e) {
     spdlog::warn("no progress display and no fault table: {}", e.what());
   }
@@ -439,6 +506,7 @@ int run_scenario(const RunOptions& opts) {
   try {
     for (const Bus& b : buses) {
       if (!failure.empty()) break;
+      if (!can_here) break;  // the CAN nodes run on another host, with their bus
       // The nominal bus's figures are can_bus_*; the redundant one's can_bus_redundant_*.
       const bool is_nominal = b.spec == can_spec;
       const std::string node = is_nominal ? "canbus" : "canbus-redundant";
@@ -485,12 +553,13 @@ int run_scenario(const RunOptions& opts) {
       }
     }
     // The recorder: up, with its readers, before the first node writes anything.
-    if (opts.record && failure.empty()) {
+    if (record && failure.empty()) {
       const std::string node = "recorder";
       std::vector<std::string> a{"--domain",  std::to_string(opts.domain),
                                  "--out",     std::filesystem::absolute(out / "recording.mcap").string(),
                                  "--metrics", std::filesystem::absolute(out / "nodes" / (node + ".json")).string()};
       for (const Bus& b : buses) {  // can/A, can/B
+        if (!can_here) break;
         a.push_back("--can");
         a.push_back(b.spec);
       }
@@ -568,8 +637,15 @@ int run_scenario(const RunOptions& opts) {
     bool bus_down = false;  // can_bus_loss: the medium is down now
   };
   std::vector<ProcessFault> process_faults;
+  // A process fault is this launcher's when its node runs here (a bus fault: where the bus is).
+  auto fault_here = [&](const std::string& target) {
+    for (const auto& n : sc.nodes) {
+      if (n.name == target) return runs_here(target);
+    }
+    return can_here;
+  };
   for (const auto& f : sc.faults) {
-    if (f.owner == config::FaultOwner::launcher) process_faults.push_back({f});
+    if (f.owner == config::FaultOwner::launcher && fault_here(f.target)) process_faults.push_back({f});
   }
   struct Life {  // a node's restarts
     int restarts = 0;
@@ -715,6 +791,7 @@ int run_scenario(const RunOptions& opts) {
       const auto owner = config::fault_owner(kind);
       // Another owner's kind is theirs; an unknown one is the gateway's to refuse, or ours without one.
       if (owner ? *owner != config::FaultOwner::launcher : !sc.nodes_of(config::NodeType::can_gateway).empty()) continue;
+      if (!fault_here(target)) continue;  // another host's launcher answers it
       std::string why;
       for (const auto& f : sc.faults) {
         if (f.name == name) why = "fault name '" + name + "' already used in this run";
@@ -771,7 +848,17 @@ int run_scenario(const RunOptions& opts) {
   };
 
   while (failure.empty()) {
-    alive_max = std::max(alive_max, sup.running() + infra.running());
+    if (health_reader) {
+      msg::NodeHealth h{};
+      while (health_reader->take(h)) {
+        if (sc.node(h.node.data()) != nullptr) node_states[h.node.data()] = h.state;
+      }
+      std::size_t active = 0;
+      for (const auto& [n, st] : node_states) active += st == msg::NodeState::active ? 1 : 0;
+      alive_max = std::max(alive_max, active + infra.running());
+    } else {
+      alive_max = std::max(alive_max, sup.running() + infra.running());
+    }
     if (auto st = infra.wait_any(std::chrono::milliseconds(0))) {
       failure = "node '" + st->name + "' " + st->describe() + " during the run";
       break;
@@ -830,6 +917,12 @@ int run_scenario(const RunOptions& opts) {
         latest = c;
         clock_seen = true;
       }
+    }
+    // A host without the plant: the run is over when the plant's clock says so (its last
+    // SimClock sample), as it is over on the plant's host when the plant exits.
+    if (!plant_here && clock_seen && latest.end) {
+      completed = true;
+      break;
     }
     for (auto& pf : process_faults) {
       if (pf.state == 0 && clock_seen && latest.tick >= pf.spec.at_tick) inject(pf);
@@ -1090,13 +1183,31 @@ int run_scenario(const RunOptions& opts) {
 
   bool criteria_ok = false;
   nlohmann::json criteria = evaluate_criteria(sc, metrics, criteria_ok);
+  // One host's share of a multi-host run: a criterion on a metric no node here produced is
+  // another host's to judge (its summary has it), listed apart and not counted here.
+  nlohmann::json elsewhere = nlohmann::json::array();
+  if (here != nullptr) {
+    nlohmann::json kept = nlohmann::json::array();
+    criteria_ok = true;
+    for (auto& c : criteria) {
+      if (c["value"].is_null()) {
+        c.erase("passed");
+        c["reason"] = "metric '" + c["metric"].get<std::string>() + "' comes from a node on another host";
+        elsewhere.push_back(c);
+        continue;
+      }
+      criteria_ok = criteria_ok && c["passed"].get<bool>();
+      kept.push_back(c);
+    }
+    criteria = kept;
+  }
   nlohmann::json exits{{"name", "all_nodes_exit_0"}, {"metric", "nodes_failed"}, {"op", "<="},
                        {"limit", 0}, {"value", bad_exits}, {"passed", bad_exits == 0}};
   criteria.push_back(exits);
   // A recording loses nothing: every writer's sequence without a gap, nothing DDS or a CAN
   // channel dropped (nodes/recorder/main.cpp).
   bool recording_ok = true;
-  if (opts.record) {
+  if (record) {
     const bool have = metrics.contains("lost_samples") && metrics["lost_samples"].is_number();
     const double lost = have ? metrics["lost_samples"].get<double>() : 0.0;
     recording_ok = have && lost <= 0.0;
@@ -1125,7 +1236,12 @@ int run_scenario(const RunOptions& opts) {
                          {"dds_domain", opts.domain},
                          {"time_mode", sc.time.mode == config::TimeMode::lockstep ? "lockstep" : "realtime"}};
   if (!failure.empty()) summary["failure"] = failure;
-  if (opts.record) {
+  if (here != nullptr) {
+    summary["host"] = {{"name", here->name}, {"hosts_file", deployment->file.string()}, {"nodes", here->nodes},
+                       {"discovery", deployment->discovery == config::Discovery::multicast ? "multicast" : "unicast"}};
+    summary["criteria_elsewhere"] = elsewhere;
+  }
+  if (record) {
     // The CSV export, here rather than in the recorder: a long run's takes seconds, and the
     // recorder is stopped within the same 5 s as the bus.
     nlohmann::json csv = nullptr;
@@ -1183,6 +1299,10 @@ int run_scenario(const RunOptions& opts) {
                 c["name"].get<std::string>().c_str(), value.c_str(),
                 c["op"].get<std::string>().c_str(), c["limit"].dump().c_str());
     if (c.contains("where")) std::printf("         lost: %s\n", c["where"].get<std::string>().c_str());
+  }
+  for (const auto& c : elsewhere) {
+    std::printf("  [elsewhere] %-23s judged on the host that produces %s\n", c["name"].get<std::string>().c_str(),
+                c["metric"].get<std::string>().c_str());
   }
   if (summary.contains("baseline")) {
     for (const auto& [k, v] : summary["baseline"]["ratio_baseline_over_this"].items()) {

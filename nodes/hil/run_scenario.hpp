@@ -37,6 +37,10 @@ struct RunOptions {
   /// Secure mode: the directory scripts/dds-security made; every process joins with its own
   /// identity from it (docs/dds-security.md). Empty: the plain domain.
   std::filesystem::path secure;
+  /// Multi-host (nodes/common/deployment.hpp): the hosts file (empty: the scenario's own
+  /// `hosts:`, if any) and the host whose nodes this launcher starts (empty: every node here).
+  std::filesystem::path hosts;
+  std::string host;
 };
 
 /// Exit codes of `hil run`.

@@ -17,3 +17,8 @@ add_executable(test_stream_watch test_stream_watch.cpp)
 target_link_libraries(test_stream_watch PRIVATE hil::node_runtime hil::test_support)
 hil_set_warnings(test_stream_watch)
 gtest_discover_tests(test_stream_watch PROPERTIES LABELS unit)
+
+add_executable(test_deployment test_deployment.cpp)
+target_link_libraries(test_deployment PRIVATE hil::config hil::test_support)
+hil_set_warnings(test_deployment)
+gtest_discover_tests(test_deployment PROPERTIES LABELS unit)
