@@ -107,17 +107,22 @@ std::string lost_samples_where(const nlohmann::json& r) {
   if (!r.is_object()) return "see logs/recorder.log";
   std::string w;
   auto add = [&](const std::string& part) { w += (w.empty() ? "" : ", ") + part; };
-  for (const auto& [topic, c] : r.value("topics", nlohmann::json::object()).items()) {
-    if (c.value("latest_value", false)) continue;  // superseded states are not lost
+  // Named copies: a range-for over value(...).items() would iterate a destroyed temporary.
+  const nlohmann::json topics = r.value("topics", nlohmann::json::object());
+  for (const auto& [topic, c] : topics.items()) {
+    if (!c.is_object() || c.value("latest_value", false)) continue;  // superseded states are not lost
     const uint64_t n = c.value("missing", uint64_t{0}) + c.value("dds_lost", uint64_t{0});
     if (n == 0) continue;
     std::string by;
-    for (const auto& [writer, k] : c.value("missing_by_writer", nlohmann::json::object()).items()) {
+    const nlohmann::json writers = c.value("missing_by_writer", nlohmann::json::object());
+    for (const auto& [writer, k] : writers.items()) {
       by += (by.empty() ? "" : ", ") + writer + " " + k.dump();
     }
     add(topic + " " + std::to_string(n) + (by.empty() ? "" : " (" + by + ")"));
   }
-  for (const auto& [bus, c] : r.value("can", nlohmann::json::object()).items()) {
+  const nlohmann::json buses = r.value("can", nlohmann::json::object());
+  for (const auto& [bus, c] : buses.items()) {
+    if (!c.is_object()) continue;
     if (const uint64_t n = c.value("rx_dropped", uint64_t{0}); n > 0) add(bus + " " + std::to_string(n) + " dropped");
   }
   return w.empty() ? "see logs/recorder.log" : w;
@@ -193,7 +198,12 @@ nlohmann::json evaluate_criteria(const config::Scenario& s, const nlohmann::json
   return out;
 }
 
-int run_scenario(const RunOptions& opts) {
+namespace {
+
+// What run_scenario is doing, for the message of an unexpected error (it never aborts).
+const char* g_stage = "starting";
+
+int run_scenario_impl(const RunOptions& opts) {
   // 1. Validate everything before anything starts.
   config::Scenario sc;
   try {
@@ -620,6 +630,7 @@ int run_scenario(const RunOptions& opts) {
     failure = e.what();
   }
 
+  g_stage = "supervising the run";
   // 3. Supervise, with progress from the SimClock topic.
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto last_print = std::chrono::steady_clock::now();
@@ -944,6 +955,7 @@ int run_scenario(const RunOptions& opts) {
   }
   if (opts.progress && tty) std::fprintf(stderr, "\n");
 
+  g_stage = "stopping the nodes";
   // 4. Stop everything; a node that needs SIGKILL is a failure. A SocketCAN bus a fault took
   // down comes back first: the interface outlives the run.
   for (auto& pf : process_faults) {
@@ -963,6 +975,7 @@ int run_scenario(const RunOptions& opts) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   take_faults();
 
+  g_stage = "collecting the nodes' results";
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json nodes = nlohmann::json::array();
   int bad_exits = 0;
@@ -988,7 +1001,7 @@ int run_scenario(const RunOptions& opts) {
     if (!(st.state == ChildState::exited && (st.exit_code == 0 || st.exit_code == clean_exit))) ++bad_exits;
     const auto j = read_json(out / "nodes" / (st.name + ".json"));
     if (j.is_object()) {
-      if (j.contains("counters")) {
+      if (j.contains("counters") && j["counters"].is_object()) {
         n["counters"] = j["counters"];
         heap_ours += j["counters"].value("loop_heap_allocations", 0.0);
         heap_dds += j["counters"].value("loop_heap_allocations_dds", 0.0);
@@ -1009,6 +1022,7 @@ int run_scenario(const RunOptions& opts) {
     }
     nodes.push_back(n);
   }
+  g_stage = "making the fault table";
   // The fault table: each scenario fault with its injection and the first detection on its
   // device after it (sim time); detections no fault explains are counted apart.
   nlohmann::json fault_table = nlohmann::json::array();
@@ -1181,6 +1195,7 @@ int run_scenario(const RunOptions& opts) {
   metrics["loop_heap_allocations"] = heap_ours;
   metrics["loop_heap_allocations_dds"] = heap_dds;
 
+  g_stage = "judging the criteria";
   bool criteria_ok = false;
   nlohmann::json criteria = evaluate_criteria(sc, metrics, criteria_ok);
   // One host's share of a multi-host run: a criterion on a metric no node here produced is
@@ -1262,6 +1277,7 @@ int run_scenario(const RunOptions& opts) {
     }
     summary["recording"] = rec;
   }
+  g_stage = "writing the summary and the report";
   summary["plots"] = make_plots(opts, out);
   if (!opts.baseline.empty()) {
     auto f = opts.baseline;
@@ -1290,6 +1306,7 @@ int run_scenario(const RunOptions& opts) {
     std::fprintf(stderr, "hil run: no report.html: %s\n", why.c_str());
   }
 
+  g_stage = "printing the result";
   // 5. Report.
   std::printf("scenario %s: %s\n", sc.name.c_str(), passed ? "PASSED" : "FAILED");
   if (!failure.empty()) std::printf("  failure: %s\n", failure.c_str());
@@ -1338,6 +1355,7 @@ int run_scenario(const RunOptions& opts) {
   if (!timing.empty()) std::printf("  timing [us]            %-34s %9s %9s %9s %8s\n", "path", "p50", "p99", "max", "count");
   for (const auto& [node, paths] : timing.items()) {
     for (const auto& [path, t] : paths.items()) {
+      if (!t.is_object()) continue;
       std::printf("    %-20s %-34s %9.1f %9.1f %9.1f %8.0f\n", node.c_str(), path.c_str(), t.value("p50_us", 0.0),
                   t.value("p99_us", 0.0), t.value("max_us", 0.0), t.value("count", 0.0));
     }
@@ -1346,6 +1364,21 @@ int run_scenario(const RunOptions& opts) {
   std::printf("  report:  %s\n", (out / "report.html").c_str());
   if (interrupted) return kExitInterrupted;
   return passed ? kExitPassed : kExitFailed;
+}
+
+}  // namespace
+
+int run_scenario(const RunOptions& opts) {
+  g_stage = "starting";
+  try {
+    return run_scenario_impl(opts);
+  } catch (const std::exception& e) {
+    // A bug of the launcher's, not of the run: said with where it happened, never an abort
+    // (the nodes it started are stopped by their supervisors' destructors).
+    std::fflush(stdout);
+    std::fprintf(stderr, "hil run: internal error while %s: %s\n", g_stage, e.what());
+    return kExitFailed;
+  }
 }
 
 }  // namespace hil::launcher
