@@ -26,6 +26,7 @@
 #include "bus/can/channel.hpp"
 #include "bus/can/sim_bus.hpp"
 #include "bus/dds/dds.hpp"
+#include "bus/dds/security.hpp"
 #include "nodes/common/loop_timing.hpp"
 
 extern char** environ;
@@ -278,26 +279,35 @@ json ddsperf_summary(std::vector<DdsperfSecond> rows) {
   return j;
 }
 
-std::vector<std::pair<std::string, std::string>> dds_env() { return {{"CYCLONEDDS_URI", dds::kLoopbackConfig}}; }
+// The loopback configuration; in secure mode with `identity`'s DDS Security from `secure`.
+std::vector<std::pair<std::string, std::string>> dds_env(const std::filesystem::path& secure = {},
+                                                         const std::string& identity = {}) {
+  if (secure.empty()) return {{"CYCLONEDDS_URI", dds::kLoopbackConfig}};
+  return {{"CYCLONEDDS_URI", dds::secure_uri(secure, identity, dds::kLoopbackConfig)}};
+}
 
 // ddsperf ping-pong between two processes (`ddsperf pong` in the background, `ddsperf ping` in
 // the foreground) on the loopback configuration and the bench's domain, like the testbed's
 // hops; `rate` empty = a ping as soon as the pong is back, else e.g. "100Hz". The pong is always
 // ended; neither process can hang the bench.
 json ddsperf_cross_process(unsigned domain, double duration_s, const std::string& rate, const std::filesystem::path& dir,
-                           const std::string& tag) {
+                           const std::string& tag, const std::filesystem::path& secure = {}) {
   if (!have("ddsperf")) return {{"error", "ddsperf not found (apt-get install cyclonedds-tools)"}};
   const int secs = static_cast<int>(std::max(3.0, duration_s));
   const std::string d = std::to_string(domain);
   const auto pong_log = dir / ("ddsperf_" + tag + "_pong.txt");
   const auto ping_log = dir / ("ddsperf_" + tag + "_ping.txt");
   Child pong;
-  if (auto err = pong.start({"ddsperf", "-i", d, "-D", std::to_string(secs + 20), "pong"}, dds_env(), pong_log); !err.empty()) {
+  // Secured: the pong as the sensors node, the ping as the plant (both may publish and read
+  // ddsperf's topics).
+  if (auto err = pong.start({"ddsperf", "-i", d, "-D", std::to_string(secs + 20), "pong"}, dds_env(secure, "sensors"),
+                            pong_log);
+      !err.empty()) {
     return {{"error", "ddsperf pong: " + err}};
   }
   std::vector<std::string> ping{"ddsperf", "-i", d, "-D", std::to_string(secs), "-Qminmatch:1", "-Qinitwait:10", "ping"};
   if (!rate.empty()) ping.push_back(rate);
-  const std::string err = run_to_end(ping, dds_env(), ping_log, std::chrono::seconds(secs + 20));
+  const std::string err = run_to_end(ping, dds_env(secure, "dynamics"), ping_log, std::chrono::seconds(secs + 20));
   const pid_t pong_pid = pong.pid();
   const bool pong_alive = !pong.wait_for(std::chrono::milliseconds(0));
   pong.stop();
@@ -306,7 +316,8 @@ json ddsperf_cross_process(unsigned domain, double duration_s, const std::string
   auto rows = ddsperf_seconds(read_text(ping_log), pong_pid);
   if (rows.empty()) return {{"error", "no latency line about the pong from ddsperf ping: " + tail(read_text(ping_log))}};
   json j = ddsperf_summary(std::move(rows));
-  j["mode"] = "two processes on the loopback configuration";
+  j["mode"] = secure.empty() ? "two processes on the loopback configuration"
+                             : "two processes on the loopback configuration with DDS Security";
   j["command"] = "ddsperf -i <domain> -D <s+20> pong & ddsperf -i <domain> -D <s> -Qminmatch:1 -Qinitwait:10 ping" +
                  (rate.empty() ? std::string() : " " + rate);
   j["output"] = ping_log.filename().string();
@@ -436,9 +447,10 @@ std::filesystem::path variant(const std::filesystem::path& src, const std::files
 }
 
 json run_hil(const std::filesystem::path& hil, const std::filesystem::path& scenario, const std::filesystem::path& out,
-             const std::string& can, int domain, bool& ok) {
+             const std::string& can, int domain, bool& ok, const std::filesystem::path& secure = {}) {
   const std::string cmd = "'" + hil.string() + "' run '" + scenario.string() + "' --out '" + out.string() +
-                          "' --can '" + can + "' --domain " + std::to_string(domain) + " --no-progress --no-plots";
+                          "' --can '" + can + "' --domain " + std::to_string(domain) + " --no-progress --no-plots" +
+                          (secure.empty() ? std::string() : " --secure '" + secure.string() + "'");
   const auto r = capture(cmd);
   std::ifstream in(out / "summary.json");
   json s = json::object();
@@ -833,6 +845,29 @@ int run_bench(const BenchOptions& o) {
   const json sl = run_hil(hil, lock, dir / "lockstep_100hz", o.can, static_cast<int>(o.domain), ok);
   all_ok &= ok;
   bench["testbed"]["lockstep_100hz"] = loop_figures(sl);
+  if (!o.secure.empty()) {
+    // The cost of DDS Security, as ratios against the plain figures of this run: the same
+    // lockstep run and the same ddsperf ping-pong, secured.
+    step("security: zhang_hao_damping in lockstep again, every node with DDS Security");
+    const json ss = run_hil(hil, lock, dir / "lockstep_100hz_secure", o.can, static_cast<int>(o.domain), ok, o.secure);
+    all_ok &= ok;
+    step("security: ddsperf ping-pong between two processes, secured");
+    const json dsec = ddsperf_cross_process(o.domain, o.duration_s, "", dir / "floor", "cross_process_secure", o.secure);
+    json sec{{"lockstep_100hz", loop_figures(ss)}, {"ddsperf", dsec}};
+    const json plain_m = sl.value("metrics", json::object()), sec_m = ss.value("metrics", json::object());
+    auto ratio = [](const json& a, const json& b, const char* k) {
+      return a.contains(k) && b.contains(k) && a[k].is_number() && b[k].is_number() && a[k].get<double>() > 0
+                 ? json(b[k].get<double>() / a[k].get<double>())
+                 : json(nullptr);
+    };
+    sec["ratio_secure_over_plain"] = {
+        {"lockstep_wall_time", ratio(plain_m, sec_m, "wall_time_s")},
+        {"e2e_command_to_telemetry_p50", ratio(plain_m, sec_m, "e2e_command_to_telemetry_p50_us")},
+        {"e2e_command_to_telemetry_p99", ratio(plain_m, sec_m, "e2e_command_to_telemetry_p99_us")},
+        {"ddsperf_round_trip_p50", ratio(bench["floor"]["ddsperf"], dsec, "roundtrip_p50_us")},
+        {"ddsperf_round_trip_p99", ratio(bench["floor"]["ddsperf"], dsec, "roundtrip_p99_us")}};
+    bench["security"] = sec;
+  }
   const std::string rt = "{mode: realtime, time_scale: 1, physics_rate_hz: 1000, control_rate_hz: ";
   step("testbed: skeleton in real time, 1 kHz physics, 100 Hz control");
   const auto rt100 = variant(cfg / "two_wheel_damping.yaml", dir / "scenarios", "bench_realtime_100hz",
@@ -931,6 +966,11 @@ int run_bench(const BenchOptions& o) {
                 v["value"].is_null() ? "(not measured)" : v["value"].dump().substr(0, 12).c_str(),
                 v["target"].get<std::string>().c_str(),
                 v["met"].is_null() ? "" : (v["met"].get<bool>() ? "met" : "not met"));
+  }
+  if (bench.contains("security")) {
+    for (const auto& [k, v] : bench["security"]["ratio_secure_over_plain"].items()) {
+      std::printf("  security: %-32s %s x plain\n", k.c_str(), v.is_null() ? "(not measured)" : v.dump().substr(0, 6).c_str());
+    }
   }
   if (bench["plots"].contains("error")) std::printf("  plots: %s\n", bench["plots"]["error"].get<std::string>().c_str());
   for (const auto& [k, v] : bench["plots"].items()) {

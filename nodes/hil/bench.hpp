@@ -26,6 +26,9 @@ struct BenchOptions {
   std::string can = "auto";      ///< CAN backend for the round trip and the runs
   unsigned domain = 0;           ///< DDS domain of ddsperf and the runs (one after the other)
   std::filesystem::path bin_dir; ///< where hil and the nodes are; empty = beside this executable
+  /// DDS Security directory (scripts/dds-security): the lockstep run and the ddsperf ping-pong
+  /// again, secured, with their ratios to the plain ones. Empty: not measured.
+  std::filesystem::path secure;
 };
 
 /// Exit 0 when every measurement ran (targets met or not: they are reported), 1 when a testbed

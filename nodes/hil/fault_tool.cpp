@@ -51,13 +51,14 @@ int run_fault_inject(const FaultInjectOptions& o) {
     }
     // Each owner of fault kinds reads commands (the gateway, the sensors node, `hil run`) and
     // discovery matches them one at a time; a command written before one of them is matched
-    // never reaches it (the topic is volatile). Write once no new reader has come for 300 ms.
-    const auto settle_limit = std::chrono::steady_clock::now() + std::chrono::seconds(3);
-    for (auto quiet = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
-         std::chrono::steady_clock::now() < std::min(quiet, settle_limit);) {
+    // never reaches it (the topic is volatile). Write once no new reader has come for 300 ms
+    // (secured: 1.5 s, each match waits for a handshake), at most 3 s (secured: 10 s).
+    const auto gap = std::chrono::milliseconds(o.secure ? 1500 : 300);
+    const auto settle_limit = std::chrono::steady_clock::now() + std::chrono::seconds(o.secure ? 10 : 3);
+    for (auto quiet = std::chrono::steady_clock::now() + gap; std::chrono::steady_clock::now() < std::min(quiet, settle_limit);) {
       const uint32_t seen = commands.matched();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      if (commands.matched() != seen) quiet = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+      if (commands.matched() != seen) quiet = std::chrono::steady_clock::now() + gap;
     }
     msg::FaultCommand c{};
     msg::set_text(c.name, name);

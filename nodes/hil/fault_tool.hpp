@@ -19,6 +19,9 @@ struct FaultInjectOptions {
   unsigned domain = 0;
   std::filesystem::path scenario;   ///< optional: check against it before sending
   double timeout_s = 5.0;           ///< wait this long (wall) for the bench's answer
+  /// Joined with DDS Security (--secure): every reader's match waits for an authentication
+  /// handshake, so matches come slower and further apart.
+  bool secure = false;
 };
 
 /// Exit code: 0 injected, 1 rejected by the bench or no answer, 2 bad input.

@@ -109,6 +109,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 100000.0))
       ->capture_default_str();
   cmd_bench->add_option("--can", bench.can, "CAN backend: auto | socketcan:IFACE | sim:NAME")->capture_default_str();
+  cmd_bench->add_option("--secure", bench.secure,
+                        "Also measure DDS Security's cost: the lockstep run and the ddsperf ping-pong again with the "
+                        "certificates in DIR (scripts/dds-security, with the nodes of zhang_hao_damping, hil and recorder)")
+      ->type_name("DIR")
+      ->check(CLI::ExistingDirectory);
   cmd_bench->add_option("--domain", bench.domain, "DDS domain id of ddsperf and the runs (0-232)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
@@ -301,6 +306,7 @@ int main(int argc, char** argv) {
   if (!log_level.empty()) spdlog::set_level(spdlog::level::from_str(log_level));
   run.log_level = log_level;
 
+  inject.secure = !secure_dir.empty();
   if (!secure_dir.empty()) {
     try {
       const std::string uri = hil::dds::secure_uri(secure_dir, identity, hil::dds::plain_config());

@@ -75,22 +75,22 @@ TEST(HilSecure, ASecuredRunPassesAndOnlyPermittedFaultsReachIt) {
   EXPECT_EQ(blind.rc, 1) << blind.text;
   EXPECT_NE(blind.text.find("no SimClock sample"), std::string::npos) << blind.text;
   const std::vector<std::string> fault{"fault", "inject", "gyro", "gyro_noise_rise", "--param", "sigma_deg_s=0.001",
-                                       "--for", "1", "--domain", domain(), "--timeout", "5"};
+                                       "--for", "1", "--domain", domain()};
   auto with = [&](std::vector<std::string> extra) {
     std::vector<std::string> a = fault;
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  const Result plain = run_hil(dir, "plain", with({"--name", "plain_try"}));
+  const Result plain = run_hil(dir, "plain", with({"--name", "plain_try", "--timeout", "3"}));
   EXPECT_EQ(plain.rc, 1) << plain.text;
   EXPECT_NE(plain.text.find("nothing on DDS domain"), std::string::npos) << plain.text;
   // A certificate whose permissions do not cover FaultCommand: its writer is refused.
-  const Result sensors = run_hil(dir, "sensors", with({"--name", "sensors_try", "--secure", certs.string(),
-                                                        "--identity", "sensors"}));
+  const Result sensors = run_hil(dir, "sensors", with({"--name", "sensors_try", "--timeout", "5", "--secure",
+                                                        certs.string(), "--identity", "sensors"}));
   EXPECT_EQ(sensors.rc, 1) << sensors.text;
   EXPECT_NE(sensors.text.find("NOT_ALLOWED_BY_SECURITY"), std::string::npos) << sensors.text;
   // The launcher's identity may inject: the positive control.
-  const Result permitted = run_hil(dir, "permitted", with({"--name", "permitted", "--secure", certs.string()}));
+  const Result permitted = run_hil(dir, "permitted", with({"--name", "permitted", "--secure", certs.string(), "--timeout", "20"}));
   EXPECT_EQ(permitted.rc, 0) << permitted.text;
   EXPECT_NE(permitted.text.find("fault permitted injected by sensors"), std::string::npos) << permitted.text;
 
