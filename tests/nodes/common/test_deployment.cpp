@@ -109,3 +109,20 @@ TEST(Deployment, TheComposeStacksHostsFilePlacesTheScenario) {
   ASSERT_TRUE(d.has_value());
   for (const auto& n : sc.nodes) EXPECT_EQ(d->host_of(n.name)->name, n.name) << "one host per node";
 }
+
+TEST(Deployment, AScenarioMayNameItsHostsItself) {
+  TempDir dir;
+  std::string text = hil::test::read_text(kScenario);
+  const auto at = text.find("spacecraft: ../spacecraft/");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("spacecraft: ../spacecraft/").size(),
+               "spacecraft: " + std::string(HIL_SOURCE_DIR) + "/config/spacecraft/");
+  text += "dds: {discovery: multicast}\nhosts:\n  - {name: bench, nodes: [adcs, can-gateway, rw-x, rw-y]}\n"
+          "  - {name: plant, nodes: [dynamics, sensors]}\n";
+  const auto file = dir.write("split.yaml", text);
+  const auto sc = hil::config::load_scenario(file);  // the nodes accept the keys and ignore them
+  const auto d = load_deployment(file, sc);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->host_of("sensors")->name, "plant");
+  EXPECT_EQ(d->file, file);
+}
