@@ -374,7 +374,28 @@ TEST_F(VcanResults, BusBNominalCarriesTheTrafficBusAHeartbeats) {
   EXPECT_EQ(b.count(0x211) ? b.at(0x211) : 0, ticks);
   EXPECT_EQ(b.count(0x192) ? b.at(0x192) : 0, ticks);
   ASSERT_FALSE(a.empty());
-  for (const auto& [id, n] : a) EXPECT_TRUE(id == 0x711 || id == 0x712) << "0x" << std::hex << id << " on vcan0";
+  // Only heartbeats on vcan0 — except where the master itself stalled (the emulated VM can stop
+  // the gateway for a second): a device that misses the master's heartbeat does what CiA 302-6
+  // asks, toggles to the other bus with an EMCY (0x8130, heartbeat error) and back once it hears
+  // the master again. Such an EMCY is accepted only from a device whose log says both toggles,
+  // with the gateway's own stall counted.
+  const double stalls = node(s, "can-gateway")->at("counters").value("heartbeat_stalls", 0.0);
+  auto toggled_and_back = [&](int node_id) {
+    const char* name = node_id == 0x11 ? "rw-x" : node_id == 0x12 ? "rw-y" : nullptr;
+    if (name == nullptr) return false;
+    bool away = false, back = false;
+    for (const std::string& l : read_lines(need(std::string("papers/bus_b/logs/") + name + ".log"))) {
+      away = away || l.find("toggled to the redundant bus") != std::string::npos;
+      back = back || (away && l.find("toggled to the nominal bus") != std::string::npos);
+    }
+    return away && back;
+  };
+  for (const auto& [id, n] : a) {
+    if (id == 0x711 || id == 0x712) continue;
+    const bool emcy = id > 0x080 && id < 0x100;
+    EXPECT_TRUE(emcy && stalls > 0 && toggled_and_back(static_cast<int>(id - 0x080)))
+        << "0x" << std::hex << id << " on vcan0 (" << std::dec << n << " frames; gateway stalls " << stalls << ")";
+  }
   EXPECT_EQ(node(s, "can-gateway")->at("counters").at("devices_on_redundant_bus"), 2);
 }
 
