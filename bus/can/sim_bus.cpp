@@ -262,6 +262,12 @@ void SimBusServer::accept_clients() noexcept {
       }
       return;
     }
+    if (const int sz = options_.client_sndbuf_bytes; sz > 0) {
+      // Beyond wmem_max with CAP_NET_ADMIN; else as far as the kernel allows.
+      if (::setsockopt(fd.get(), SOL_SOCKET, SO_SNDBUFFORCE, &sz, sizeof sz) != 0) {
+        (void)::setsockopt(fd.get(), SOL_SOCKET, SO_SNDBUF, &sz, sizeof sz);
+      }
+    }
     epoll_event ev{};
     ev.events = EPOLLIN;
     ev.data.fd = fd.get();

@@ -94,6 +94,11 @@ struct SimBusOptions {
   bool wire_timing = false;          ///< hold frames for their wire time (adds real latency)
   std::size_t tx_queue_frames = 64;  ///< frames a client may have waiting (wire timing), >= 1
   std::int64_t load_window_ns = 100'000'000;  ///< [ns] window of the peak load figure, > 0
+  /// [bytes] send buffer of each client's socket: how far a client may fall behind before its
+  /// frames are dropped (about 800 bytes a frame). 4 MiB: some 5000 frames, a second of a busy
+  /// bus, so a recorder busy writing loses nothing. 0: the system default (about 270 frames).
+  /// Above net.core.wmem_max only with CAP_NET_ADMIN (else the kernel's limit holds).
+  int client_sndbuf_bytes = 4 << 20;
 };
 
 /// The server of one named bus. Single-threaded: run_once()/run() on one thread; stats() and

@@ -292,9 +292,29 @@ TEST(SimBus, MalformedWireMessagesAreRejectedAndCountedBusKeepsWorking) {
   EXPECT_EQ(server.stats().clients_now, 3u);  // the misbehaving client stays connected
 }
 
+TEST(SimBus, AClientThatFallsBehindForABurstLosesNothing) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs CAP_NET_ADMIN for a send buffer past net.core.wmem_max (run as root)";
+  const std::string bus = unique_bus();
+  ServerThread server(bus);  // default: 4 MiB per client
+  auto tx = open_channel("sim:" + bus);
+  auto slow = open_channel("sim:" + bus);  // reads only after the burst
+  constexpr std::uint32_t kFrames = 3000;  // ten times what the system's default queue holds
+  for (std::uint32_t seq = 0; seq < kFrames; ++seq) ASSERT_EQ(send_retry(*tx, seq_frame(0x10, seq)), Status::ok);
+  ASSERT_TRUE(wait_for([&] { return server.stats().frames == kFrames; }));
+  EXPECT_EQ(server.stats().dropped, 0u);
+  for (std::uint32_t seq = 0; seq < kFrames; ++seq) {
+    RxFrame f{};
+    ASSERT_EQ(slow->receive(f, 5000), Status::ok) << "seq " << seq;
+    ASSERT_EQ(seq_of(f.frame), seq);
+  }
+  EXPECT_EQ(slow->stats().rx_dropped, 0u);
+}
+
 TEST(SimBus, FullClientQueueDropsAndCountsWithoutStallingTheBus) {
   const std::string bus = unique_bus();
-  ServerThread server(bus);
+  SimBusOptions small;
+  small.client_sndbuf_bytes = 0;  // the system's default queue: 3000 frames overflow it
+  ServerThread server(bus, small);
   auto tx = open_channel("sim:" + bus);
   auto fast = open_channel("sim:" + bus);
   auto slow = open_channel("sim:" + bus);  // does not read until the end
