@@ -24,18 +24,10 @@ uint32_t domain_for(int offset) { return static_cast<uint32_t>(200 + (getpid() %
 
 const std::string kBench = std::string(HIL_SOURCE_DIR) + "/tests/integration/data/monitor_bench.yaml";
 
-struct Result {
-  int rc = -1;
-  std::string text;
-};
+using hil::test::Result;
 
 Result run_hil(const TempDir& dir, const std::string& tag, const std::vector<std::string>& args, int limit_s = 60) {
-  const auto out = dir.path() / (tag + ".txt");
-  auto p = hil::test::spawn(HIL_EXE, args, out);
-  Result r;
-  r.rc = hil::test::wait_exit(p.pid, std::chrono::seconds(limit_s));
-  r.text = hil::test::read_text(out);
-  return r;
+  return hil::test::run(HIL_EXE, args, dir.path() / (tag + ".txt"), std::chrono::seconds(limit_s));
 }
 
 std::vector<json> json_lines(const std::string& text) {

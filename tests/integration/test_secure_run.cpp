@@ -25,18 +25,10 @@ std::string domain() { return std::to_string(188 + getpid() % 2); }
 
 const std::string kBench = std::string(HIL_SOURCE_DIR) + "/tests/integration/data/monitor_bench.yaml";
 
-struct Result {
-  int rc = -1;
-  std::string text;
-};
+using hil::test::Result;
 
 Result run_hil(const TempDir& dir, const std::string& tag, const std::vector<std::string>& args, int limit_s = 60) {
-  const auto out = dir.path() / (tag + ".txt");
-  auto p = hil::test::spawn(HIL_EXE, args, out);
-  Result r;
-  r.rc = hil::test::wait_exit(p.pid, std::chrono::seconds(limit_s));
-  r.text = hil::test::read_text(out);
-  return r;
+  return hil::test::run(HIL_EXE, args, dir.path() / (tag + ".txt"), std::chrono::seconds(limit_s));
 }
 
 }  // namespace

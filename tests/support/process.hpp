@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "tests/support/temp_dir.hpp"
+
 namespace hil::test {
 
 struct Proc {
@@ -57,6 +59,22 @@ inline int wait_exit(pid_t pid, std::chrono::seconds limit) {
   kill(pid, SIGKILL);
   waitpid(pid, &st, 0);
   return -1;
+}
+
+/// A finished process: its exit code (as wait_exit) and what it wrote to stdout and stderr.
+struct Result {
+  int rc = -1;
+  std::string text;
+};
+
+/// Runs `exe` to its end (at most `limit`), its output into `output`.
+inline Result run(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& output,
+                  std::chrono::seconds limit) {
+  auto p = spawn(exe, args, output);
+  Result r;
+  r.rc = wait_exit(p.pid, limit);
+  r.text = read_text(output);
+  return r;
 }
 
 }  // namespace hil::test
