@@ -81,6 +81,12 @@ int main(int argc, char** argv) {
                  "report can_bus_load_pct over this much bus time [s] (e.g. a lockstep run's "
                  "simulated duration) instead of the span from the first to the last frame")
       ->check(CLI::PositiveNumber);
+  app.add_option("--client-sndbuf", options.client_sndbuf_bytes,
+                 "send buffer of each client's socket [bytes]: how far a client may fall behind "
+                 "before the bus drops its frames (about 800 bytes a frame; 0: the system "
+                 "default, some 270 frames)")
+      ->check(CLI::Range(0, 1 << 30))
+      ->capture_default_str();
   app.add_option("--metrics", metrics_path, "write counters as JSON to FILE on exit");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

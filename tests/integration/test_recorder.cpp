@@ -183,7 +183,9 @@ TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
   TempDir dir;
   const uint32_t domain = domain_for(2);
   const std::string bus = "rec-test-" + std::to_string(getpid());
-  auto server = hil::test::spawn(CANBUS_EXE, {"--bus", bus}, dir.path() / "canbus.txt");
+  // The system's default socket buffer (some 270 frames): the bus's own default, 4 MiB, holds
+  // the 3000 frames sent while the recorder is stopped.
+  auto server = hil::test::spawn(CANBUS_EXE, {"--bus", bus, "--client-sndbuf", "0"}, dir.path() / "canbus.txt");
   std::unique_ptr<hil::can::Channel> node;
   for (int i = 0; i < 200 && !node; ++i) {
     try {
