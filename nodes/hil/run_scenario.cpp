@@ -124,6 +124,9 @@ std::string lost_samples_where(const nlohmann::json& r) {
   for (const auto& [bus, c] : buses.items()) {
     if (!c.is_object()) continue;
     if (const uint64_t n = c.value("rx_dropped", uint64_t{0}); n > 0) add(bus + " " + std::to_string(n) + " dropped");
+    if (const uint64_t n = c.value("queue_dropped", uint64_t{0}); n > 0) {
+      add(bus + " " + std::to_string(n) + " dropped by the recorder's full queue");
+    }
   }
   return w.empty() ? "see logs/recorder.log" : w;
 }

@@ -25,6 +25,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -59,7 +60,7 @@ uint64_t wall_ns() {
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
 }
 
-// The recording, shared by the DDS loop and the CAN threads.
+// The recording, shared by the DDS loop and the CAN writing threads.
 class Recording {
  public:
   explicit Recording(const std::string& path) : mcap_(path, "", "hil-testbed recorder") {}
@@ -219,45 +220,102 @@ struct TypedTap final : Tap {
   uint16_t channel = 0;
 };
 
-// One CAN bus's frames, received on their own thread.
+// One CAN bus's frames. Two threads: the receiver only reads the bus and queues each frame, so
+// it keeps pace with the bus whatever the file costs; the writer formats and writes the queue.
+// A writer held up (a slow disk, the file lock) delays the frames but loses none until the
+// queue holds kCanQueueMax.
+constexpr std::size_t kCanQueueMax = std::size_t{1} << 22;  // ~4 M frames, 100+ MB, minutes of a full bus
+
 struct CanTap {
   std::unique_ptr<hil::can::Channel> ch;
   std::string label;  // "A", "B", ...
   uint16_t channel = 0;
-  std::atomic<uint64_t> frames{0}, error_frames{0}, rx_errors{0};
+  std::atomic<uint64_t> frames{0}, error_frames{0}, rx_errors{0}, queue_dropped{0};
   std::atomic<bool> closed{false};
-  std::thread thread;
+  std::mutex mu;  // guards queue, queue_peak, receiving_done
+  std::condition_variable cv;
+  std::vector<hil::can::RxFrame> queue;
+  std::size_t queue_peak = 0;
+  bool receiving_done = false;
+  std::string write_error;  // set by the writer thread, read after it joined
+  std::thread receiver, writer;
 };
 
-void record_can(CanTap& tap, Recording& rec) {
+void receive_can(CanTap& tap) {
   hil::can::RxFrame rx{};
   while (!g_stop.load()) {
     const auto st = tap.ch->receive(rx, 100);
     if (st == hil::can::Status::ok) {
-      const can_frame& f = rx.frame;
-      const bool err = (f.can_id & CAN_ERR_FLAG) != 0;
-      const bool ext = (f.can_id & CAN_EFF_FLAG) != 0;
-      const uint32_t id = f.can_id & (err ? CAN_ERR_MASK : ext ? CAN_EFF_MASK : CAN_SFF_MASK);
-      const uint8_t dlc = f.can_dlc > 8 ? 8 : f.can_dlc;
-      nlohmann::ordered_json j{{"rx_ns", rx.t_ns},
-                               {"bus", tap.label},
-                               {"id", id},
-                               {"extended", ext},
-                               {"rtr", (f.can_id & CAN_RTR_FLAG) != 0},
-                               {"error", err},
-                               {"dlc", f.can_dlc},
-                               {"data", hil::record::hex(f.data, dlc)}};
-      const uint64_t n = ++tap.frames;
-      if (err) ++tap.error_frames;
-      rec.write(tap.channel, static_cast<uint32_t>(n), static_cast<uint64_t>(rx.t_ns), j.dump());
+      bool wake = false, full = false;
+      {
+        std::lock_guard lock(tap.mu);
+        if (tap.queue.size() < kCanQueueMax) {
+          wake = tap.queue.empty();
+          tap.queue.push_back(rx);
+          tap.queue_peak = std::max(tap.queue_peak, tap.queue.size());
+        } else {
+          full = true;
+        }
+      }
+      if (wake) tap.cv.notify_one();
+      if (full && tap.queue_dropped++ == 0) {
+        spdlog::error("CAN channel {}: {} frames wait to be written; dropping (counted in lost_samples)",
+                      tap.ch->name(), kCanQueueMax);
+      }
     } else if (st == hil::can::Status::closed) {
       // The bus server stops with the run (after the nodes): the end of the bus, not an error.
       if (!g_stop.load()) spdlog::info("CAN channel {} closed", tap.ch->name());
       tap.closed = true;
-      return;
+      break;
     } else if (st == hil::can::Status::error) {
       ++tap.rx_errors;
     }
+  }
+  {
+    std::lock_guard lock(tap.mu);
+    tap.receiving_done = true;
+  }
+  tap.cv.notify_one();
+}
+
+void write_can(CanTap& tap, Recording& rec) {
+  std::vector<hil::can::RxFrame> batch;
+  std::string text;
+  for (;;) {
+    {
+      std::unique_lock lock(tap.mu);
+      tap.cv.wait(lock, [&] { return !tap.queue.empty() || tap.receiving_done; });
+      if (tap.queue.empty()) return;  // and receiving_done: every frame is written
+      batch.swap(tap.queue);
+    }
+    try {
+      for (const auto& rx : batch) {
+        const can_frame& f = rx.frame;
+        const bool err = (f.can_id & CAN_ERR_FLAG) != 0;
+        const bool ext = (f.can_id & CAN_EFF_FLAG) != 0;
+        const uint32_t id = f.can_id & (err ? CAN_ERR_MASK : ext ? CAN_EFF_MASK : CAN_SFF_MASK);
+        const uint8_t dlc = f.can_dlc > 8 ? 8 : f.can_dlc;
+        nlohmann::ordered_json j{{"rx_ns", rx.t_ns},
+                                 {"bus", tap.label},
+                                 {"id", id},
+                                 {"extended", ext},
+                                 {"rtr", (f.can_id & CAN_RTR_FLAG) != 0},
+                                 {"error", err},
+                                 {"dlc", f.can_dlc},
+                                 {"data", hil::record::hex(f.data, dlc)}};
+        const uint64_t n = ++tap.frames;
+        if (err) ++tap.error_frames;
+        text = j.dump();
+        rec.write(tap.channel, static_cast<uint32_t>(n), static_cast<uint64_t>(rx.t_ns), text);
+      }
+    } catch (const std::exception& e) {
+      // The file is broken (disk full): stop the recording; the receiver ends with it.
+      tap.write_error = e.what();
+      spdlog::error("recording CAN channel {}: {}", tap.ch->name(), e.what());
+      g_stop = true;
+      return;
+    }
+    batch.clear();
   }
 }
 
@@ -311,7 +369,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<CanTap>> can_taps;
   std::unique_ptr<hil::dds::WaitSet> ws;
   std::unique_ptr<hil::dds::GuardCondition> wake;
-  // The receiving threads are created below (Cyclone's with the domain, then the CAN threads)
+  // The receiving threads are created below (Cyclone's with the domain, then the CAN receive threads)
   // and inherit the creating thread's nice; this thread gets its own back afterwards.
   errno = 0;
   const int own_nice = getpriority(PRIO_PROCESS, 0);
@@ -347,8 +405,9 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  for (auto& t : can_taps) t->thread = std::thread(record_can, std::ref(*t), std::ref(*rec));
+  for (auto& t : can_taps) t->receiver = std::thread(receive_can, std::ref(*t));
   if (effective_nice != own_nice && nice_known) (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), own_nice);
+  for (auto& t : can_taps) t->writer = std::thread(write_can, std::ref(*t), std::ref(*rec));
   // Active once every reader exists: a clock master told to (--wait-for recorder) starts tick 0
   // only then, so the recording holds the run from its first sample.
   std::unique_ptr<hil::dds::Writer<hil::msg::NodeHealth>> health;
@@ -402,7 +461,9 @@ int main(int argc, char** argv) {
     rc = 1;
   }
   for (auto& t : can_taps) {
-    if (t->thread.joinable()) t->thread.join();
+    if (t->receiver.joinable()) t->receiver.join();
+    if (t->writer.joinable()) t->writer.join();  // after the queue is written
+    if (!t->write_error.empty()) rc = 1;
   }
   publish_health(hil::msg::NodeState::finalized, "recording closed");
   try {
@@ -435,10 +496,14 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json buses = nlohmann::ordered_json::object();
   for (auto& t : can_taps) {
     const auto cs = t->ch->stats();
-    lost += cs.rx_dropped;
+    lost += cs.rx_dropped + t->queue_dropped.load();
     frames += t->frames;
-    buses["can/" + t->label] = {{"channel", t->ch->name()},    {"frames", t->frames.load()},
-                                {"error_frames", t->error_frames.load()}, {"rx_dropped", cs.rx_dropped},
+    buses["can/" + t->label] = {{"channel", t->ch->name()},
+                                {"frames", t->frames.load()},
+                                {"error_frames", t->error_frames.load()},
+                                {"rx_dropped", cs.rx_dropped},
+                                {"queue_dropped", t->queue_dropped.load()},
+                                {"queue_peak", t->queue_peak},
                                 {"rx_errors", cs.rx_errors + t->rx_errors.load()}};
   }
   spdlog::info("recorded {} DDS samples and {} CAN frames to {}; lost {}, written before the recorder joined {}, "

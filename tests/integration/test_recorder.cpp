@@ -3,7 +3,14 @@
 // killed with SIGKILL; a recorder that falls behind counts what it lost.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -245,6 +252,115 @@ TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
   EXPECT_GT(c["rx_dropped"].get<uint64_t>(), 0u) << c.dump();
   EXPECT_EQ(c["frames"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>(), sent) << c.dump();
   EXPECT_EQ(r["metrics"]["lost_samples"].get<uint64_t>(), t["missing"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>());
+}
+
+// The file held up: the recorder writes into a pipe the test stops reading for 2 s while 3000
+// frames go by (more than the small socket buffer the bus gives each client here). The CAN
+// receive thread keeps reading the bus into its queue while the writing thread waits on the
+// pipe, so every frame is in the file, in order, and nothing is dropped.
+TEST(Recorder, AFileHeldUpDelaysCanFramesButLosesNone) {
+  TempDir dir;
+  const auto fifo = dir.path() / "rec.mcap";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  const std::string bus = "rec-held-" + std::to_string(getpid());
+  auto server = hil::test::spawn(CANBUS_EXE, {"--bus", bus, "--client-sndbuf", "0"}, dir.path() / "canbus.txt");
+  std::unique_ptr<hil::can::Channel> node;
+  for (int i = 0; i < 200 && !node; ++i) {
+    try {
+      node = hil::can::open_channel("sim:" + bus);
+    } catch (const std::exception&) {
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  ASSERT_TRUE(node) << hil::test::read_text(dir.path() / "canbus.txt");
+  auto rec = hil::test::spawn(RECORDER_EXE,
+                              {"--domain", std::to_string(domain_for(5)), "--out", fifo.string(), "--metrics",
+                               (dir.path() / "rec.json").string(), "--can", "sim:" + bus, "--flush-ms", "50"},
+                              dir.path() / "recorder.txt");
+  // The reader end of the pipe: reads everything into `bytes` except while `hold` is set.
+  std::atomic<bool> hold{false};
+  std::string bytes;
+  std::thread reader([&] {
+    const int fd = ::open(fifo.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    char buf[65536];
+    for (;;) {
+      if (hold.load()) {
+        std::this_thread::sleep_for(10ms);
+        continue;
+      }
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n > 0) {
+        bytes.append(buf, static_cast<std::size_t>(n));
+      } else if (n == 0 || errno != EINTR) {
+        break;
+      }
+    }
+    ::close(fd);
+  });
+  const auto until = std::chrono::steady_clock::now() + 20s;
+  while (hil::test::read_text(dir.path() / "recorder.txt").find("recording to") == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(20ms);
+  }
+  can_frame f{};
+  f.can_id = 0x181;
+  f.can_dlc = 8;
+  uint64_t sent = 0;
+  auto send = [&](int n) {
+    for (int k = 0; k < n; ++k) {
+      f.data[0] = static_cast<uint8_t>(sent);
+      f.data[1] = static_cast<uint8_t>(sent >> 8);
+      if (node->send(f) == hil::can::Status::ok) ++sent;
+      std::this_thread::sleep_for(100us);
+    }
+  };
+  send(10);
+  std::this_thread::sleep_for(300ms);
+  hold = true;
+  const auto held_since = std::chrono::steady_clock::now();
+  send(3000);
+  std::this_thread::sleep_until(held_since + 2s);
+  hold = false;
+  send(10);
+  std::this_thread::sleep_for(1s);
+  kill(rec.pid, SIGTERM);
+  const int rc = hil::test::wait_exit(rec.pid, 30s);
+  reader.join();
+  kill(server.pid, SIGTERM);
+  hil::test::wait_exit(server.pid, 10s);
+  ASSERT_EQ(rc, 0) << hil::test::read_text(dir.path() / "recorder.txt");
+
+  const json r = read_json(dir.path() / "rec.json");
+  const json& c = r["can"]["can/A"];
+  EXPECT_EQ(c["rx_dropped"].get<uint64_t>(), 0u) << c.dump();
+  EXPECT_EQ(c.value("queue_dropped", uint64_t{99}), 0u) << c.dump();
+  EXPECT_EQ(c["frames"].get<uint64_t>(), sent) << c.dump();
+  // The queue did the holding: more frames waited in it than the socket buffer holds.
+  EXPECT_GT(c.value("queue_peak", uint64_t{0}), 1000u) << c.dump();
+  EXPECT_EQ(r["metrics"]["lost_samples"].get<uint64_t>(), 0u) << r.dump();
+
+  const auto copy = dir.path() / "copy.mcap";
+  {
+    std::ofstream out(copy, std::ios::binary);
+    out << bytes;
+  }
+  uint16_t can_channel = 0;
+  uint64_t frames = 0, in_order = 0;
+  const auto info = hil::record::for_each_message(copy.string(), [&](const hil::record::McapChannel& ch,
+                                                                     const hil::record::McapMessageView& m) {
+    if (ch.topic != "can/A") return;
+    can_channel = ch.id;
+    const json j = json::parse(m.text());
+    const std::string& hex = j["data"].get_ref<const std::string&>();
+    const uint64_t k = std::stoul(hex.substr(0, 2), nullptr, 16) | (std::stoul(hex.substr(2, 2), nullptr, 16) << 8);
+    if (k == (frames & 0xffff)) ++in_order;
+    ++frames;
+  });
+  EXPECT_FALSE(info.truncated);
+  EXPECT_NE(can_channel, 0u);
+  EXPECT_EQ(frames, sent);
+  EXPECT_EQ(in_order, sent);
 }
 
 // Replay: the flight software alone, fed the recorded inputs of a lockstep run, writes the same
