@@ -81,6 +81,46 @@ hil::test::Proc start_recorder(const TempDir& dir, uint32_t domain, std::vector<
   return p;
 }
 
+// A userspace CAN bus of the test's own, with the system's small socket buffer per client
+// (some 270 frames; the bus's default, 4 MiB, would hold all these tests send), and a node on it
+// sending numbered frames 100 us apart (the number in the first two data bytes).
+struct TestBus {
+  TestBus(const TempDir& dir, const std::string& name) : spec("sim:" + name + "-" + std::to_string(getpid())) {
+    server = hil::test::spawn(CANBUS_EXE, {"--bus", spec.substr(4), "--client-sndbuf", "0"}, dir.path() / "canbus.txt");
+    for (int i = 0; i < 200 && !node; ++i) {
+      try {
+        node = hil::can::open_channel(spec);
+      } catch (const std::exception&) {
+        std::this_thread::sleep_for(20ms);
+      }
+    }
+  }
+  ~TestBus() { stop(); }
+  TestBus(const TestBus&) = delete;
+  TestBus& operator=(const TestBus&) = delete;
+  void send(int n) {
+    can_frame f{};
+    f.can_id = 0x181;
+    f.can_dlc = 8;
+    for (int k = 0; k < n; ++k) {
+      f.data[0] = static_cast<uint8_t>(sent);
+      f.data[1] = static_cast<uint8_t>(sent >> 8);
+      if (node->send(f) == hil::can::Status::ok) ++sent;
+      std::this_thread::sleep_for(100us);
+    }
+  }
+  void stop() {
+    if (server.pid <= 0) return;
+    kill(server.pid, SIGTERM);
+    hil::test::wait_exit(server.pid, 10s);
+    server.pid = -1;
+  }
+  std::string spec;  ///< sim:NAME-PID
+  hil::test::Proc server;
+  std::unique_ptr<hil::can::Channel> node;
+  uint64_t sent = 0;  ///< frames the bus took
+};
+
 }  // namespace
 
 // A whole lockstep run: every topic the nodes write and every CAN frame on the bus are in the
@@ -189,20 +229,9 @@ TEST(Recorder, KilledWithSigkillLeavesEverythingUpToItsLastFlush) {
 TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
   TempDir dir;
   const uint32_t domain = domain_for(2);
-  const std::string bus = "rec-test-" + std::to_string(getpid());
-  // The system's default socket buffer (some 270 frames): the bus's own default, 4 MiB, holds
-  // the 3000 frames sent while the recorder is stopped.
-  auto server = hil::test::spawn(CANBUS_EXE, {"--bus", bus, "--client-sndbuf", "0"}, dir.path() / "canbus.txt");
-  std::unique_ptr<hil::can::Channel> node;
-  for (int i = 0; i < 200 && !node; ++i) {
-    try {
-      node = hil::can::open_channel("sim:" + bus);
-    } catch (const std::exception&) {
-      std::this_thread::sleep_for(20ms);
-    }
-  }
-  ASSERT_TRUE(node) << hil::test::read_text(dir.path() / "canbus.txt");
-  auto rec = start_recorder(dir, domain, {"--can", "sim:" + bus});
+  TestBus bus(dir, "rec-test");
+  ASSERT_TRUE(bus.node) << hil::test::read_text(dir.path() / "canbus.txt");
+  auto rec = start_recorder(dir, domain, {"--can", bus.spec});
   hil::dds::Participant p(domain);
   hil::dds::Writer<hil::msg::TruthState> w(p);  // stream QoS: reliable, 100 ms max blocking
   ASSERT_TRUE(w.wait_matched(1, 10s));
@@ -213,32 +242,20 @@ TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
     return w.write(s);
   };
   for (int k = 0; k < 10; ++k) ASSERT_TRUE(write());
-  can_frame f{};
-  f.can_id = 0x181;
-  f.can_dlc = 8;
-  uint64_t sent = 0;
-  auto send = [&](int n) {
-    for (int k = 0; k < n; ++k) {
-      f.data[0] = static_cast<uint8_t>(sent);
-      if (node->send(f) == hil::can::Status::ok) ++sent;
-      std::this_thread::sleep_for(100us);
-    }
-  };
-  send(10);
+  bus.send(10);
   std::this_thread::sleep_for(300ms);
 
   kill(rec.pid, SIGSTOP);
-  send(3000);
+  bus.send(3000);
   while (attempts < 20000) (void)write();  // a failed write is a gap too
   kill(rec.pid, SIGCONT);
   std::this_thread::sleep_for(1s);
   for (int k = 0; k < 10; ++k) ASSERT_TRUE(write());
-  send(10);
+  bus.send(10);
   std::this_thread::sleep_for(1s);
   kill(rec.pid, SIGTERM);
   ASSERT_EQ(hil::test::wait_exit(rec.pid, 30s), 0) << hil::test::read_text(dir.path() / "recorder.txt");
-  kill(server.pid, SIGTERM);
-  hil::test::wait_exit(server.pid, 10s);
+  bus.stop();
 
   const json r = read_json(dir.path() / "rec.json");
   const json& t = r["topics"]["TruthState"];
@@ -250,7 +267,7 @@ TEST(Recorder, ARecorderThatFallsBehindCountsWhatItLost) {
   EXPECT_EQ(t["missing_by_writer"].begin().value(), t["missing"]) << t.dump();
   const json& c = r["can"]["can/A"];
   EXPECT_GT(c["rx_dropped"].get<uint64_t>(), 0u) << c.dump();
-  EXPECT_EQ(c["frames"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>(), sent) << c.dump();
+  EXPECT_EQ(c["frames"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>(), bus.sent) << c.dump();
   EXPECT_EQ(r["metrics"]["lost_samples"].get<uint64_t>(), t["missing"].get<uint64_t>() + c["rx_dropped"].get<uint64_t>());
 }
 
@@ -262,20 +279,11 @@ TEST(Recorder, AFileHeldUpDelaysCanFramesButLosesNone) {
   TempDir dir;
   const auto fifo = dir.path() / "rec.mcap";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
-  const std::string bus = "rec-held-" + std::to_string(getpid());
-  auto server = hil::test::spawn(CANBUS_EXE, {"--bus", bus, "--client-sndbuf", "0"}, dir.path() / "canbus.txt");
-  std::unique_ptr<hil::can::Channel> node;
-  for (int i = 0; i < 200 && !node; ++i) {
-    try {
-      node = hil::can::open_channel("sim:" + bus);
-    } catch (const std::exception&) {
-      std::this_thread::sleep_for(20ms);
-    }
-  }
-  ASSERT_TRUE(node) << hil::test::read_text(dir.path() / "canbus.txt");
+  TestBus bus(dir, "rec-held");
+  ASSERT_TRUE(bus.node) << hil::test::read_text(dir.path() / "canbus.txt");
   auto rec = hil::test::spawn(RECORDER_EXE,
                               {"--domain", std::to_string(domain_for(5)), "--out", fifo.string(), "--metrics",
-                               (dir.path() / "rec.json").string(), "--can", "sim:" + bus, "--flush-ms", "50"},
+                               (dir.path() / "rec.json").string(), "--can", bus.spec, "--flush-ms", "50"},
                               dir.path() / "recorder.txt");
   // The reader end of the pipe: reads everything into `bytes` except while `hold` is set.
   std::atomic<bool> hold{false};
@@ -303,39 +311,26 @@ TEST(Recorder, AFileHeldUpDelaysCanFramesButLosesNone) {
          std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(20ms);
   }
-  can_frame f{};
-  f.can_id = 0x181;
-  f.can_dlc = 8;
-  uint64_t sent = 0;
-  auto send = [&](int n) {
-    for (int k = 0; k < n; ++k) {
-      f.data[0] = static_cast<uint8_t>(sent);
-      f.data[1] = static_cast<uint8_t>(sent >> 8);
-      if (node->send(f) == hil::can::Status::ok) ++sent;
-      std::this_thread::sleep_for(100us);
-    }
-  };
-  send(10);
+  bus.send(10);
   std::this_thread::sleep_for(300ms);
   hold = true;
   const auto held_since = std::chrono::steady_clock::now();
-  send(3000);
+  bus.send(3000);
   std::this_thread::sleep_until(held_since + 2s);
   hold = false;
-  send(10);
+  bus.send(10);
   std::this_thread::sleep_for(1s);
   kill(rec.pid, SIGTERM);
   const int rc = hil::test::wait_exit(rec.pid, 30s);
   reader.join();
-  kill(server.pid, SIGTERM);
-  hil::test::wait_exit(server.pid, 10s);
+  bus.stop();
   ASSERT_EQ(rc, 0) << hil::test::read_text(dir.path() / "recorder.txt");
 
   const json r = read_json(dir.path() / "rec.json");
   const json& c = r["can"]["can/A"];
   EXPECT_EQ(c["rx_dropped"].get<uint64_t>(), 0u) << c.dump();
   EXPECT_EQ(c.value("queue_dropped", uint64_t{99}), 0u) << c.dump();
-  EXPECT_EQ(c["frames"].get<uint64_t>(), sent) << c.dump();
+  EXPECT_EQ(c["frames"].get<uint64_t>(), bus.sent) << c.dump();
   // The queue did the holding: more frames waited in it than the socket buffer holds.
   EXPECT_GT(c.value("queue_peak", uint64_t{0}), 1000u) << c.dump();
   EXPECT_EQ(r["metrics"]["lost_samples"].get<uint64_t>(), 0u) << r.dump();
@@ -359,8 +354,8 @@ TEST(Recorder, AFileHeldUpDelaysCanFramesButLosesNone) {
   });
   EXPECT_FALSE(info.truncated);
   EXPECT_NE(can_channel, 0u);
-  EXPECT_EQ(frames, sent);
-  EXPECT_EQ(in_order, sent);
+  EXPECT_EQ(frames, bus.sent);
+  EXPECT_EQ(in_order, bus.sent);
 }
 
 // Replay: the flight software alone, fed the recorded inputs of a lockstep run, writes the same
