@@ -495,8 +495,11 @@ TEST(HilFault, InjectsLiveAndRefusesBadCommands) {
   TempDir dir;
   const auto out = dir.path() / "run";
   const std::string domain = std::to_string(domain_for(24));
+  // 30 s at 4x: 7.5 s wall for the five commands below, with 25 ms control periods. At 10x
+  // (10 ms) a second heavy test beside it in CI made the stack late enough for false
+  // wheel-residual alarms that failed the run's damping criterion.
   std::string text = slurp(kRealtime);
-  text.replace(text.find("duration_s: 30"), 14, "duration_s: 60");  // 6 s wall at 10x
+  text.replace(text.find("time_scale: 10"), 14, "time_scale: 4");
   text.replace(text.find("../../../config"), 15, std::string(HIL_SOURCE_DIR) + "/config");
   const auto file = dir.path() / "live.yaml";
   std::ofstream(file) << text;
