@@ -32,6 +32,7 @@
 #include <cerrno>
 #include <unistd.h>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -231,13 +232,12 @@ struct CanTap {
   std::string label;  // "A", "B", ...
   uint16_t channel = 0;
   std::atomic<uint64_t> frames{0}, error_frames{0}, rx_errors{0}, queue_dropped{0};
-  std::atomic<bool> closed{false};
   std::mutex mu;  // guards queue, queue_peak, receiving_done
   std::condition_variable cv;
   std::vector<hil::can::RxFrame> queue;
   std::size_t queue_peak = 0;
   bool receiving_done = false;
-  std::string write_error;  // set by the writer thread, read after it joined
+  bool write_failed = false;  // set by the writer thread, read after it joined
   std::thread receiver, writer;
 };
 
@@ -265,7 +265,6 @@ void receive_can(CanTap& tap) {
     } else if (st == hil::can::Status::closed) {
       // The bus server stops with the run (after the nodes): the end of the bus, not an error.
       if (!g_stop.load()) spdlog::info("CAN channel {} closed", tap.ch->name());
-      tap.closed = true;
       break;
     } else if (st == hil::can::Status::error) {
       ++tap.rx_errors;
@@ -295,22 +294,21 @@ void write_can(CanTap& tap, Recording& rec) {
         const bool ext = (f.can_id & CAN_EFF_FLAG) != 0;
         const uint32_t id = f.can_id & (err ? CAN_ERR_MASK : ext ? CAN_EFF_MASK : CAN_SFF_MASK);
         const uint8_t dlc = f.can_dlc > 8 ? 8 : f.can_dlc;
-        nlohmann::ordered_json j{{"rx_ns", rx.t_ns},
-                                 {"bus", tap.label},
-                                 {"id", id},
-                                 {"extended", ext},
-                                 {"rtr", (f.can_id & CAN_RTR_FLAG) != 0},
-                                 {"error", err},
-                                 {"dlc", f.can_dlc},
-                                 {"data", hil::record::hex(f.data, dlc)}};
+        // kCanSchema's object, written straight into the reused buffer (the label is one
+        // letter and the payload hex: nothing to escape).
+        text.clear();
+        fmt::format_to(std::back_inserter(text),
+                       R"({{"rx_ns":{},"bus":"{}","id":{},"extended":{},"rtr":{},"error":{},"dlc":{},"data":")",
+                       rx.t_ns, tap.label, id, ext, (f.can_id & CAN_RTR_FLAG) != 0, err, unsigned{f.can_dlc});
+        hil::record::append_hex(text, f.data, dlc);
+        text += "\"}";
         const uint64_t n = ++tap.frames;
         if (err) ++tap.error_frames;
-        text = j.dump();
         rec.write(tap.channel, static_cast<uint32_t>(n), static_cast<uint64_t>(rx.t_ns), text);
       }
     } catch (const std::exception& e) {
       // The file is broken (disk full): stop the recording; the receiver ends with it.
-      tap.write_error = e.what();
+      tap.write_failed = true;
       spdlog::error("recording CAN channel {}: {}", tap.ch->name(), e.what());
       g_stop = true;
       return;
@@ -463,7 +461,7 @@ int main(int argc, char** argv) {
   for (auto& t : can_taps) {
     if (t->receiver.joinable()) t->receiver.join();
     if (t->writer.joinable()) t->writer.join();  // after the queue is written
-    if (!t->write_error.empty()) rc = 1;
+    if (t->write_failed) rc = 1;
   }
   publish_health(hil::msg::NodeState::finalized, "recording closed");
   try {
